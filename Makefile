@@ -1,0 +1,22 @@
+# The two README commands.  Each does its own setup (scripts/setup.sh: .venv, pip install -e .[test],
+# Debian's libllvm19 when Dr.Jit's libLLVM is missing or older than 17).
+PY := .venv/bin/python
+OUT ?= out
+
+.PHONY: demo test setup bench clean
+
+demo: setup
+	$(PY) -m vcsampler mask --size 128 --sigma 1.5 --seed 0 -o $(OUT)/mask.exr --plot
+	@if [ -f vcsampler/commands/evaluate.py ]; then $(PY) -m vcsampler eval --quick -o $(OUT)/eval; fi
+
+test: setup
+	$(PY) -m pytest
+
+setup:
+	@bash scripts/setup.sh
+
+bench: setup
+	$(PY) eval/bench_mask.py
+
+clean:
+	rm -rf $(OUT) .cache
