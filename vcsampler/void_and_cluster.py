@@ -52,6 +52,8 @@ SPARSE_DENSITY = 0.025
 TILE = 8
 #: relative size of the filter tail neglected in the dense regime
 TAIL = 1e-6
+#: filters wider than this are cut at 4 sigma in the dense regime (see :func:`filter_radius`)
+WIDE_SIGMA = 4.0
 #: in the removal phases, energies are summed afresh when the selected one fell by this factor
 REFRESH = 1e-4
 
@@ -59,48 +61,77 @@ _INF = np.inf
 
 
 def filter_radius(sigma: float, sparse_density: float = SPARSE_DENSITY, tail: float = TAIL) -> float:
-    """Radius of the dense-regime filter disc.
+    """Half-width of the dense-regime filter box.
 
     ``R^2 = (1.5 s)^2 + 2 sigma^2 ln(1/tail)``: ``s = 1/sqrt(sparse_density)`` is the mean spacing at
-    the sparsest dense step, so the disc holds every point within 1.5 spacings of a candidate (the
+    the sparsest dense step, so the box holds every point within 1.5 spacings of a candidate (the
     ones whose distances decide which void or cluster wins) and beyond that the filter is below
-    ``tail`` times its value there.
+    ``tail`` times its value there.  For wide filters (sigma > :data:`WIDE_SIGMA`) the box is cut at
+    ``max(1.5 s, 4 sigma)``: the neglected tail is below exp(-8) = 3.4e-4 of the peak and spread
+    nearly evenly over the cells, while the cost per step stays ``O((8 sigma)^2)``.
     """
     s = 1.0 / math.sqrt(sparse_density)
-    return math.sqrt((1.5 * s) ** 2 + 2.0 * sigma * sigma * math.log(1.0 / tail))
+    r = math.sqrt((1.5 * s) ** 2 + 2.0 * sigma * sigma * math.log(1.0 / tail))
+    if sigma > WIDE_SIGMA:
+        r = min(r, max(1.5 * s, 4.0 * sigma))
+    return r
 
 
 # ----------------------------------------------------------------------------------------------
 # filter tables
 
 @numba.njit(cache=True)
-def _footprint(m, n, sigma, radius):
-    """Residue offsets (ry, rx) != (0, 0) with minimum-image length <= radius, raster order, and weights."""
-    r2max = radius * radius
+def _axis(size, sigma, radius):
+    """1D filter exp(-s^2 / (2 sigma^2)) per residue s (minimum image), and the box's residues along the axis.
+
+    The box spans the signed offsets -w..w, w = floor(radius), as the cyclic range of residues
+    ``start, start + 1, ...`` of length ``length`` (every residue once when 2 w + 1 >= size).
+    """
     inv = 1.0 / (2.0 * sigma * sigma)
-    cnt = 0
-    for ry in range(m):
-        sy = ry if ry <= m // 2 else ry - m
-        for rx in range(n):
-            sx = rx if rx <= n // 2 else rx - n
-            d2 = sy * sy + sx * sx
-            if d2 != 0 and d2 <= r2max:
-                cnt += 1
+    g = np.empty(size, np.float64)
+    for r in range(size):
+        sv = r if r <= size // 2 else r - size
+        g[r] = math.exp(-sv * sv * inv)
+    w = int(math.floor(radius))
+    if 2 * w + 1 >= size:
+        start, length = 0, size
+    else:
+        start, length = size - w, 2 * w + 1
+    inside = np.zeros(size, np.bool_)
+    for j in range(length):
+        inside[(start + j) % size] = True
+    return g, start, length, inside
+
+
+@numba.njit(cache=True)
+def _box(m, n, sigma, radius):
+    """The dense-regime filter: a (2w+1)^2 box of separable weights gy[ry] * gx[rx], self weight 0.
+
+    Returns (gy, gx, ystart, ylen, xstart, xlen, inrow, incol, w2, fy, fx, fk): ``w2[i, j]`` is the
+    weight of the residue (ystart + i, xstart + j); ``fy, fx, fk`` list the same cells (self excluded)
+    one by one in raster order of the box.
+    """
+    gy, ystart, ylen, inrow = _axis(m, sigma, radius)
+    gx, xstart, xlen, incol = _axis(n, sigma, radius)
+    w2 = np.empty((ylen, xlen), np.float64)
+    cnt = ylen * xlen - 1
     fy = np.empty(cnt, np.int64)
     fx = np.empty(cnt, np.int64)
     fk = np.empty(cnt, np.float64)
-    i = 0
-    for ry in range(m):
-        sy = ry if ry <= m // 2 else ry - m
-        for rx in range(n):
-            sx = rx if rx <= n // 2 else rx - n
-            d2 = sy * sy + sx * sx
-            if d2 != 0 and d2 <= r2max:
-                fy[i] = ry
-                fx[i] = rx
-                fk[i] = math.exp(-d2 * inv)
-                i += 1
-    return fy, fx, fk
+    q = 0
+    for i in range(ylen):
+        ry = (ystart + i) % m
+        for j in range(xlen):
+            rx = (xstart + j) % n
+            if ry == 0 and rx == 0:
+                w2[i, j] = 0.0
+                continue
+            w2[i, j] = gy[ry] * gx[rx]
+            fy[q] = ry
+            fx[q] = rx
+            fk[q] = w2[i, j]
+            q += 1
+    return gy, gx, ystart, ylen, xstart, xlen, inrow, incol, w2, fy, fx, fk
 
 
 @numba.njit(cache=True)
@@ -121,23 +152,52 @@ def _kernel_table(m, n, sigma, shift):
 # dense regime: energy image + tournament trees over tiles
 
 @numba.njit(cache=True)
-def _dense_energy(state, m, n, fy, fx, fk):
-    """Energy image from the 1s, summed offset by offset (so each cell's sum order is shift invariant)."""
-    e = np.zeros(m * n, np.float64)
-    ones = np.nonzero(state)[0]
-    py = ones // n
-    px = ones % n
-    for o in range(fk.shape[0]):
-        ry, rx, k = fy[o], fx[o], fk[o]
-        for j in range(ones.shape[0]):
-            y = py[j] + ry
-            if y >= m:
-                y -= m
-            x = px[j] + rx
-            if x >= n:
-                x -= n
-            e[y * n + x] += k
-    return e
+def _dense_energy(state, m, n, box):
+    """Energy image from the 1s (self excluded) as two 1D gathers over the box.
+
+    ``E[y, x] = gy[0] * T0[y, x] + sum_{dy != 0 in box} gy[dy] * T[y - dy, x]`` with the row sums
+    ``T[y, x] = sum_{dx in box} gx[dx] s[y, x - dx]`` and ``T0`` the same without ``dx = 0`` (so the
+    self term is left out exactly, never subtracted).  Each sum runs over offsets in a fixed order,
+    hence the same bits for a rolled pattern.
+    """
+    gy, gx, ystart, ylen, xstart, xlen = box[0], box[1], box[2], box[3], box[4], box[5]
+    s = state.reshape(m, n)
+    t = np.zeros((m, n), np.float64)
+    t0 = np.zeros((m, n), np.float64)
+    for y in range(m):
+        for x in range(n):
+            acc = 0.0
+            acc0 = 0.0
+            for j in range(xlen):
+                rx = xstart + j
+                if rx >= n:
+                    rx -= n
+                xs = x - rx
+                if xs < 0:
+                    xs += n
+                if s[y, xs]:
+                    acc += gx[rx]
+                    if rx != 0:
+                        acc0 += gx[rx]
+            t[y, x] = acc
+            t0[y, x] = acc0
+    e = np.zeros((m, n), np.float64)
+    for y in range(m):
+        for i in range(ylen):
+            ry = ystart + i
+            if ry >= m:
+                ry -= m
+            ys = y - ry
+            if ys < 0:
+                ys += m
+            g = gy[ry]
+            if ry == 0:
+                for x in range(n):
+                    e[y, x] += g * t0[ys, x]
+            else:
+                for x in range(n):
+                    e[y, x] += g * t[ys, x]
+    return e.ravel()
 
 
 # A "selector" finds the extremal cell among the cells of one state: the lowest energy among the 0s
@@ -297,53 +357,130 @@ def _phase0(state, e, m, n, fy, fx, fk, tile_of, tiles_x, ntiles, leaves, max_sw
     return swaps
 
 
+@numba.njit(cache=True)
+def _scatter_box(p, sign, e, m, n, box):
+    """Add (sign > 0) or subtract the box filter centred on cell p, row segment by row segment.
+
+    Written as slice updates so that numba emits vector loops (5x faster than an indexed loop).
+    """
+    ystart, ylen, xstart, xlen, w2 = box[2], box[3], box[4], box[5], box[8]
+    py = p // n
+    px = p - py * n
+    x0 = px + xstart
+    if x0 >= n:
+        x0 -= n
+    first = min(xlen, n - x0)  # the row segment up to the torus edge, then the wrapped rest
+    y = py + ystart
+    while y >= m:
+        y -= m
+    for i in range(ylen):
+        row = y * n
+        seg = e[row + x0: row + x0 + first]
+        if sign > 0:
+            seg += w2[i, :first]
+        else:
+            seg -= w2[i, :first]
+        if first < xlen:
+            seg2 = e[row: row + xlen - first]
+            if sign > 0:
+                seg2 += w2[i, first:]
+            else:
+                seg2 -= w2[i, first:]
+        y += 1
+        if y >= m:
+            y -= m
+
+
+@numba.njit(cache=True)
+def _tiles_met(start, length, size, ntile_axis):
+    """Distinct tile indices (along one axis) met by the cyclic cell range [start, start + length)."""
+    out = np.empty(ntile_axis, np.int64)
+    seen = np.zeros(ntile_axis, np.bool_)
+    cnt = 0
+    for k in range(min(length, size)):
+        c = start + k
+        if c >= size:
+            c -= size
+        t = c // TILE
+        if not seen[t]:
+            seen[t] = True
+            out[cnt] = t
+            cnt += 1
+    return out[:cnt]
+
+
+@numba.njit(cache=True)
+def _mark_box(p, m, n, box, tiles_x, tiles_y, ki, dirty):
+    """Mark dirty every tile whose best cell lies in the box around p (its energy just changed)."""
+    ystart, ylen, xstart, xlen, inrow, incol = box[2], box[3], box[4], box[5], box[6], box[7]
+    py = p // n
+    px = p - py * n
+    trows = _tiles_met((py + ystart) % m, ylen, m, tiles_y)
+    tcols = _tiles_met((px + xstart) % n, xlen, n, tiles_x)
+    for ty in trows:
+        for tx in tcols:
+            t = ty * tiles_x + tx
+            c = ki[t]
+            if c == _EMPTY:
+                continue
+            cy = c // n
+            dy = cy - py
+            if dy < 0:
+                dy += m
+            dx = c - cy * n - px
+            if dx < 0:
+                dx += n
+            if inrow[dy] and incol[dx]:
+                dirty[t] = True
+
+
 @numba.njit(cache=True, nogil=True)
-def _dense_remove(state, e, m, n, fy, fx, fk, tile_of, tiles_x, ntiles, leaves, ranks, rank, rank_step,
-                  stop_count):
+def _dense_remove(state, e, m, n, box, tiles_x, tiles_y, leaves, ranks, rank, rank_step, stop_count):
     """Remove tightest clusters of the 1s of ``state`` until ``stop_count`` remain.
 
     Phase 1 (ranks ``rank, rank - 1, ...``) and, run on the complement pattern, the dense part of
-    phase 3 (ranks upward).  Energies only fall here, by orders of magnitude for narrow filters, and a
-    value left after many subtractions keeps the absolute error of the large values it came from; so
-    whenever the selected energy has fallen below :data:`REFRESH` times its value at the last refresh,
-    the energy image is summed afresh.
+    phase 3 (ranks upward).  Energies only fall here, so cluster keys only rise: tiles are just marked
+    dirty (lazy).  A value left after many subtractions keeps the absolute error of the large values it
+    came from, and narrow filters fall by orders of magnitude; so whenever the selected energy has
+    fallen below :data:`REFRESH` times its value at the last refresh, the energy image is summed afresh.
     """
-    kv1, ki1, d1, tr1 = _selector(1, -1.0, state, e, m, n, tiles_x, ntiles, leaves)
-    kv0 = np.zeros(1)
-    ki0 = np.zeros(1, np.int64)
-    d0 = np.zeros(1, np.bool_)
+    ntiles = tiles_x * tiles_y
+    kv, ki, dirty, tree = _selector(1, -1.0, state, e, m, n, tiles_x, ntiles, leaves)
     count = int(state.sum())
     ref = -1.0
     while count > stop_count:
-        c = _select(1, -1.0, state, e, m, n, tiles_x, leaves, kv1, ki1, d1, tr1)
+        c = _select(1, -1.0, state, e, m, n, tiles_x, leaves, kv, ki, dirty, tree)
         if e[c] < REFRESH * ref:
-            e[:] = _dense_energy(state, m, n, fy, fx, fk)
-            kv1, ki1, d1, tr1 = _selector(1, -1.0, state, e, m, n, tiles_x, ntiles, leaves)
-            c = _select(1, -1.0, state, e, m, n, tiles_x, leaves, kv1, ki1, d1, tr1)
+            e[:] = _dense_energy(state, m, n, box)
+            kv, ki, dirty, tree = _selector(1, -1.0, state, e, m, n, tiles_x, ntiles, leaves)
+            c = _select(1, -1.0, state, e, m, n, tiles_x, leaves, kv, ki, dirty, tree)
             ref = e[c]
         elif ref < 0:
             ref = e[c]
         ranks[c] = rank
         rank += rank_step
-        _toggle(c, False, state, e, m, n, fy, fx, fk, tile_of, leaves,
-                False, kv0, ki0, d0, ki0, True, kv1, ki1, d1, tr1)
+        state[c] = 0
+        _mark_box(c, m, n, box, tiles_x, tiles_y, ki, dirty)
+        dirty[(c // n // TILE) * tiles_x + (c % n) // TILE] = True
+        _scatter_box(c, -1.0, e, m, n, box)
         count -= 1
     return rank
 
 
 @numba.njit(cache=True, nogil=True)
-def _dense_add(state, e, m, n, fy, fx, fk, tile_of, tiles_x, leaves, kv0, ki0, d0, tr0, ranks, rank,
-               stop_rank):
-    """Phases 2 and 3, dense part: rank the lowest-energy 0 and set it, until ``rank == stop_rank``."""
-    kv1 = np.zeros(1)
-    ki1 = np.zeros(1, np.int64)
-    d1 = np.zeros(1, np.bool_)
+def _dense_add(state, e, m, n, box, tiles_x, tiles_y, leaves, kv, ki, dirty, tree, ranks, rank, stop_rank):
+    """Phase 2, dense: rank the lowest-energy 0 and set it, until ``rank == stop_rank``.
+
+    Energies only rise, so void keys only rise: tiles are just marked dirty (lazy).
+    """
     while rank < stop_rank:
-        v = _select(0, 1.0, state, e, m, n, tiles_x, leaves, kv0, ki0, d0, tr0)
+        v = _select(0, 1.0, state, e, m, n, tiles_x, leaves, kv, ki, dirty, tree)
         ranks[v] = rank
         rank += 1
-        _toggle(v, True, state, e, m, n, fy, fx, fk, tile_of, leaves,
-                True, kv0, ki0, d0, tr0, False, kv1, ki1, d1, ki1)
+        state[v] = 1
+        _mark_box(v, m, n, box, tiles_x, tiles_y, ki, dirty)
+        dirty[(v // n // TILE) * tiles_x + (v % n) // TILE] = True
+        _scatter_box(v, 1.0, e, m, n, box)
     return rank
 
 
@@ -351,40 +488,53 @@ def _dense_add(state, e, m, n, fy, fx, fk, tile_of, tiles_x, leaves, kv0, ki0, d
 # sparse regime: exact energies among the minority points
 
 @numba.njit(cache=True)
-def _point_energy(i, ys, xs, alive, row_start, ktab, m, n):
-    """Exact energy of point i from the other live points, summed row by row outward (shift invariant)."""
+def _point_energy(i, ys, xs, alive, live, row_start, ktab, m, n):
+    """Exact energy of point i from the other live points (``live`` of them in all).
+
+    Rows are visited by toroidal row offset 0, +1, -1, +2, -2, ... and each row's points cyclically
+    from column ``xs[i]``: an order fixed by relative offsets alone, so a rolled point set gives the same
+    bits.  The loop stops once the largest possible rest, ``live * K(next row offset, 0)``, is below
+    2^-54 of the sum: each remaining term is then under half an ulp and cannot change the result.
+    """
     yi = ys[i]
     xi = xs[i]
     s = 0.0
-    for dr in range(m):
+    for k in range(m):
+        if k == 0:
+            dr = 0
+        elif k & 1:
+            dr = (k + 1) >> 1
+        else:
+            dr = m - (k >> 1)
         row = yi + dr
         if row >= m:
             row -= m
         a = row_start[row]
         b = row_start[row + 1]
         cnt = b - a
-        if cnt == 0:
-            continue
-        # first point of the row with x >= xi (binary search), then cyclically
-        lo = a
-        hi = b
-        while lo < hi:
-            mid = (lo + hi) >> 1
-            if xs[mid] < xi:
-                lo = mid + 1
-            else:
-                hi = mid
-        j = lo
-        base = dr * n
-        for _ in range(cnt):
-            if j >= b:
-                j -= cnt
-            if alive[j] and j != i:
-                dx = xs[j] - xi
-                if dx < 0:
-                    dx += n
-                s += ktab[base + dx]
-            j += 1
+        if cnt > 0:
+            lo = a  # first point of the row with x >= xi (binary search), then cyclically
+            hi = b
+            while lo < hi:
+                mid = (lo + hi) >> 1
+                if xs[mid] < xi:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            j = lo
+            base = dr * n
+            for _ in range(cnt):
+                if j >= b:
+                    j -= cnt
+                if alive[j] and j != i:
+                    dx = xs[j] - xi
+                    if dx < 0:
+                        dx += n
+                    s += ktab[base + dx]
+                j += 1
+        nxt = (k + 2) >> 1  # |row offset| of every row still to visit is >= nxt
+        if nxt <= m // 2 and live * ktab[nxt * n] < s * 2.0 ** -54:
+            break
     return s
 
 
@@ -442,7 +592,7 @@ def _sparse_rank(cells, m, n, sigma, ranks, rank_start, rank_step):
     ktab = _kernel_table(m, n, sigma, shift)
     e = np.empty(cnt, np.float64)
     for i in range(cnt):
-        e[i] = _point_energy(i, ys, xs, alive, row_start, ktab, m, n)
+        e[i] = _point_energy(i, ys, xs, alive, cnt, row_start, ktab, m, n)
     e0 = e.copy()
     fresh = e.copy()  # each energy's value when last summed afresh: the scale of its rounding error
     best = -1
@@ -459,7 +609,7 @@ def _sparse_rank(cells, m, n, sigma, ranks, rank_start, rank_step):
             best = -1
             for j in range(cnt):
                 if alive[j]:
-                    e[j] = _point_energy(j, ys, xs, alive, row_start, ktab, m, n)
+                    e[j] = _point_energy(j, ys, xs, alive, cnt - step, row_start, ktab, m, n)
                     fresh[j] = e[j]
                     if _better_sparse(e, e0, cells, j, best):
                         best = j
@@ -488,7 +638,7 @@ def _sparse_rank(cells, m, n, sigma, ranks, rank_start, rank_step):
                 best = j
         for q in range(nrec):
             j = recompute[q]
-            e[j] = _point_energy(j, ys, xs, alive, row_start, ktab, m, n)
+            e[j] = _point_energy(j, ys, xs, alive, cnt - step, row_start, ktab, m, n)
             fresh[j] = e[j]
             if _better_sparse(e, e0, cells, j, best):
                 best = j
@@ -510,7 +660,8 @@ def rank_cells(pattern: np.ndarray, sigma: float, *, progress: bool = False,
     m, n = pattern.shape
     size = m * n
     sigma = float(sigma)
-    fy, fx, fk = _footprint(m, n, sigma, filter_radius(sigma, sparse_density))
+    box = _box(m, n, sigma, filter_radius(sigma, sparse_density))
+    fy, fx, fk = box[9], box[10], box[11]
     tiles_y = -(-m // TILE)
     tiles_x = -(-n // TILE)
     ntiles = tiles_y * tiles_x
@@ -522,7 +673,7 @@ def rank_cells(pattern: np.ndarray, sigma: float, *, progress: bool = False,
 
     n_sparse = max(1, int(math.floor(sparse_density * size)))
     state = pattern.ravel().astype(np.uint8)
-    e = _dense_energy(state, m, n, fy, fx, fk)
+    e = _dense_energy(state, m, n, box)
     _phase0(state, e, m, n, fy, fx, fk, tile_of, tiles_x, ntiles, leaves, 4 * size + 16)
     n0 = int(state.sum())
     ranks = np.full(size, -1, dtype=np.int64)
@@ -535,8 +686,7 @@ def rank_cells(pattern: np.ndarray, sigma: float, *, progress: bool = False,
     def low_ranks(state, e):  # phase 1: dense down to n_sparse ones, then exact
         rank = n0 - 1
         if n0 > n_sparse:
-            rank = _dense_remove(state, e, m, n, fy, fx, fk, tile_of, tiles_x, ntiles, leaves, ranks, rank, -1,
-                                 n_sparse)
+            rank = _dense_remove(state, e, m, n, box, tiles_x, tiles_y, leaves, ranks, rank, -1, n_sparse)
         _sparse_rank(np.flatnonzero(state).astype(np.int64), m, n, sigma, ranks, rank, -1)
         if bar is not None:
             bar.update(n0)
@@ -560,16 +710,14 @@ def rank_cells(pattern: np.ndarray, sigma: float, *, progress: bool = False,
         stop = min(rank + 16384, half)
         if bar is not None:
             bar.update(stop - rank)
-        rank = _dense_add(state, e, m, n, fy, fx, fk, tile_of, tiles_x, leaves, kv0, ki0, d0, tr0, ranks, rank,
-                          stop)
+        rank = _dense_add(state, e, m, n, box, tiles_x, tiles_y, leaves, kv0, ki0, d0, tr0, ranks, rank, stop)
     # phase 3: the 0s are the minority; their energies are summed from the 0s themselves (the
     # complement identity E0 = const - E1 would lose every digit of a small E0), tightest clusters
     # of 0s first, dense until n_sparse 0s remain, then exact
     zeros = (1 - state).astype(np.uint8)
-    e0 = _dense_energy(zeros, m, n, fy, fx, fk)
+    e0 = _dense_energy(zeros, m, n, box)
     if size - half > n_sparse:
-        rank = _dense_remove(zeros, e0, m, n, fy, fx, fk, tile_of, tiles_x, ntiles, leaves, ranks, rank, 1,
-                             n_sparse)
+        rank = _dense_remove(zeros, e0, m, n, box, tiles_x, tiles_y, leaves, ranks, rank, 1, n_sparse)
     if bar is not None:
         bar.update(size - half - n_sparse)
     _sparse_rank(np.flatnonzero(zeros).astype(np.int64), m, n, sigma, ranks, rank, 1)

@@ -1,0 +1,67 @@
+"""The Mitsuba variant guard: never let an old libLLVM abort the process; fall back to scalar_rgb."""
+import glob
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+SNIPPET = textwrap.dedent("""
+    import warnings
+    warnings.simplefilter("always")
+    import vcsampler
+    with warnings.catch_warnings(record=True) as caught:
+        name = vcsampler.variant()
+    import mitsuba as mi
+    # render a tiny scene in the chosen variant: with a bad LLVM this must not abort the process
+    img = mi.render(mi.load_dict(mi.cornell_box() | {"sensor": {"type": "perspective", "fov": 39,
+        "to_world": mi.ScalarTransform4f().look_at([0, 0, 3.9], [0, 0, 0], [0, 1, 0]),
+        "film": {"type": "hdrfilm", "width": 8, "height": 8},
+        "sampler": {"type": "independent", "sample_count": 2}}}))
+    print("VARIANT", name, mi.variant(), len(caught), [str(w.message) for w in caught])
+""")
+
+
+def _run(env_update):
+    env = dict(os.environ)
+    env.pop("VCSAMPLER_VARIANT", None)
+    env.update(env_update)
+    return subprocess.run([sys.executable, "-c", SNIPPET], env=env, capture_output=True, text=True, timeout=240)
+
+
+def test_missing_libllvm_falls_back_to_scalar_with_one_warning():
+    res = _run({"DRJIT_LIBLLVM_PATH": "/nonexistent/libLLVM.so"})
+    assert res.returncode == 0, res.stderr
+    line = [l for l in res.stdout.splitlines() if l.startswith("VARIANT")][0]
+    assert "VARIANT scalar_rgb scalar_rgb 1" in line
+    assert "could not load libLLVM" in line
+
+
+# libLLVM 14 is refused by Dr.Jit itself (no opaque pointers); 15 and 16 load and would abort later
+OLD = sorted(glob.glob("/usr/lib/*/libLLVM-1[56].so*"))
+
+
+@pytest.mark.skipif(not OLD, reason="no libLLVM 15 or 16 installed on this machine to test against")
+def test_old_libllvm_is_refused_before_it_can_abort():
+    res = _run({"DRJIT_LIBLLVM_PATH": OLD[0]})
+    assert res.returncode == 0, res.stderr  # an LLVM 14-16 kernel would abort: "LLVM ERROR: Cannot select"
+    line = [l for l in res.stdout.splitlines() if l.startswith("VARIANT")][0]
+    assert "VARIANT scalar_rgb scalar_rgb 1" in line and "older than 17" in line
+
+
+def test_default_picks_llvm_when_recent():
+    import vcsampler
+    from vcsampler.variants import llvm_major
+    res = _run({})
+    assert res.returncode == 0, res.stderr
+    line = [l for l in res.stdout.splitlines() if l.startswith("VARIANT")][0]
+    expected = "llvm_ad_rgb" if llvm_major() >= 17 else "scalar_rgb"
+    assert f"VARIANT {expected} {expected}" in line
+    assert vcsampler.llvm_ok() == (llvm_major() >= 17)
+
+
+def test_unknown_variant_is_a_clear_error():
+    import vcsampler
+    with pytest.raises(ValueError, match="variant"):
+        vcsampler.variant("no_such_variant")
