@@ -10,25 +10,35 @@ Eq. 4, ``exp(-r^2 / (2 sigma^2))`` with toroidal (minimum-image) distance ``r``:
 * phase 2 -- from it again add largest voids, ranking up to ``M N / 2``;
 * phase 3 -- with the 0s the minority, rank the tightest cluster of 0s up to ``M N - 1``.
 
-How the filter is evaluated (the two regimes)
----------------------------------------------
+How the filter is evaluated (two regimes)
+----------------------------------------
 *Dense regime* (minority density above :data:`SPARSE_DENSITY`, 2.5 %): the energy of every cell is
-kept in a float64 image and updated by scattering the filter over a disc of radius ``R`` around each
-changed cell (see :func:`filter_radius`: the disc holds every neighbour that decides a choice at
-that density plus a tail below ``1e-6`` of the filter at 1.5 spacings, and covers the whole torus on small masks, where
-the result is exact).  On a torus ``energy-from-0s = const - energy-from-1s``, so phases 2 and 3 both
-take the lowest-energy 0.  The extrema are found with a tournament tree over 8x8 tiles; a tile is
-rescanned only when its extremal cell got worse, so one step costs ``O(R^2 + log)`` instead of
-``O(M N)``.
+kept in a float64 image.  The filter is cut to a box of half-width ``R`` (:func:`filter_radius`:
+every point within 1.5 mean spacings of a candidate at the sparsest dense step, plus a tail below
+``1e-6`` of the filter there; cut at 4 sigma for sigma > 4; the box covers the whole torus on small
+masks, where nothing is cut).  The weights are separable, ``gy[dy] * gx[dx]``, so the image is first
+summed as two 1D gathers, and each step adds or subtracts the box around the changed cell as
+vectorised row segments.  The extremum is found by a *selector*: one key per 8x8 tile in a tournament
+tree, a key being exact for a clean tile and a bound for a dirty one; energies that move a key the
+wrong way only mark its tile dirty, and a tile is rescanned only when it wins the tree while dirty
+(lazy), so a step costs ``O(R^2)`` vector adds plus a few tile scans, not ``O(M N)``.  Phase 2 adds
+voids (energies only rise); phase 3 sums the energies *of the 0s* and removes their tightest clusters
+(energies only fall) -- the complement identity ``E0 = const - E1`` would cancel every digit of a
+small ``E0``.  In the removal phases, once the selected energy has fallen by :data:`REFRESH` the image
+is summed afresh, so subtractions never leave a value dominated by old rounding errors.
 
-*Sparse regime* (the lowest ranks, phase 1 below 2.5 %, and the highest, phase 3 above 97.5 %):
-here the voids are wide, a truncated filter sees nothing and ties break arbitrarily (truncating at
-3-4 sigma drops a 128^2 mask's 0.4 % profile from rho 0.66 to 0.36).  The energies of the minority
-points are computed exactly -- every pair on the torus, self term excluded, float64 -- and kept
-exact: once subtractions have cost an energy more than 20 bits since it was last summed (the
-removed points dominated its sum), that point's energy is summed afresh, and when the largest energy falls below 1e-200 all energies are rescaled
-by ``exp(d_min^2 / (2 sigma^2))`` (``d_min`` the closest remaining pair, which never shrinks as points
-are removed), so even the last few points, hundreds of sigma apart, are ranked by their true energies.
+*Sparse regime* (phase 1 below 2.5 %, phase 3 above 97.5 %): here the voids are wide, a truncated
+filter sees nothing and ties break arbitrarily (truncating at 3-4 sigma drops a 128^2 mask's 0.4 %
+profile from rho 0.66 to 0.36).  The energies of the minority points are exact -- every pair on the
+torus, self term excluded, float64 -- and kept exact: once subtractions have cost an energy more
+than 20 bits since it was last summed (the removed points dominated its sum), it is summed afresh;
+when the largest energy falls below 1e-200 every energy is rescaled by ``exp(d_min^2 / (2 sigma^2))``
+(``d_min`` the closest remaining pair, which never shrinks as points are removed), so even the last
+few points, hundreds of sigma apart, are ranked by their true energies.  A fresh sum stops once the
+rest of the torus cannot change its bits (every remaining term below half an ulp).
+
+The test suite replays whole rankings with energies summed directly over all pairs and finds every
+choice optimal to 1e-9 relative (tests/test_mask.py).
 
 Determinism and shift invariance
 --------------------------------
