@@ -228,6 +228,11 @@ def _key_lt(va, ia, vb, ib):
 
 @numba.njit(cache=True)
 def _rescan(t, want, sgn, state, e, m, n, tiles_x):
+    """Best key (sgn * energy, index) in tile t among cells with ``state == want``.
+
+    ``want = -1``: the energy image is *masked* (non-members hold +inf keys), so every cell is
+    compared without looking at the state (the monotone phases use this; it is a plain min scan).
+    """
     ty = t // tiles_x
     tx = t - ty * tiles_x
     y0 = ty * TILE
@@ -237,11 +242,12 @@ def _rescan(t, want, sgn, state, e, m, n, tiles_x):
     bv = np.inf
     bi = _EMPTY
     for y in range(y0, y1):
+        row = y * n
         for x in range(x0, x1):
-            c = y * n + x
-            if state[c] == want:
+            c = row + x
+            if want < 0 or state[c] == want:
                 v = sgn * e[c]
-                if _key_lt(v, c, bv, bi):
+                if v < bv or (v == bv and c < bi):
                     bv = v
                     bi = c
     return bv, bi
@@ -455,21 +461,24 @@ def _dense_remove(state, e, m, n, box, tiles_x, tiles_y, leaves, ranks, rank, ra
     fallen below :data:`REFRESH` times its value at the last refresh, the energy image is summed afresh.
     """
     ntiles = tiles_x * tiles_y
-    kv, ki, dirty, tree = _selector(1, -1.0, state, e, m, n, tiles_x, ntiles, leaves)
+    e[state == 0] = -np.inf  # masked: only the 1s compete
+    kv, ki, dirty, tree = _selector(-1, -1.0, state, e, m, n, tiles_x, ntiles, leaves)
     count = int(state.sum())
     ref = -1.0
     while count > stop_count:
-        c = _select(1, -1.0, state, e, m, n, tiles_x, leaves, kv, ki, dirty, tree)
+        c = _select(-1, -1.0, state, e, m, n, tiles_x, leaves, kv, ki, dirty, tree)
         if e[c] < REFRESH * ref:
             e[:] = _dense_energy(state, m, n, box)
-            kv, ki, dirty, tree = _selector(1, -1.0, state, e, m, n, tiles_x, ntiles, leaves)
-            c = _select(1, -1.0, state, e, m, n, tiles_x, leaves, kv, ki, dirty, tree)
+            e[state == 0] = -np.inf
+            kv, ki, dirty, tree = _selector(-1, -1.0, state, e, m, n, tiles_x, ntiles, leaves)
+            c = _select(-1, -1.0, state, e, m, n, tiles_x, leaves, kv, ki, dirty, tree)
             ref = e[c]
         elif ref < 0:
             ref = e[c]
         ranks[c] = rank
         rank += rank_step
         state[c] = 0
+        e[c] = -np.inf
         _mark_box(c, m, n, box, tiles_x, tiles_y, ki, dirty)
         dirty[(c // n // TILE) * tiles_x + (c % n) // TILE] = True
         _scatter_box(c, -1.0, e, m, n, box)
@@ -481,13 +490,15 @@ def _dense_remove(state, e, m, n, box, tiles_x, tiles_y, leaves, ranks, rank, ra
 def _dense_add(state, e, m, n, box, tiles_x, tiles_y, leaves, kv, ki, dirty, tree, ranks, rank, stop_rank):
     """Phase 2, dense: rank the lowest-energy 0 and set it, until ``rank == stop_rank``.
 
-    Energies only rise, so void keys only rise: tiles are just marked dirty (lazy).
+    Energies only rise, so void keys only rise: tiles are just marked dirty (lazy).  The selector is
+    masked (:func:`_rescan`): the caller has set the energies of the 1s to +inf.
     """
     while rank < stop_rank:
-        v = _select(0, 1.0, state, e, m, n, tiles_x, leaves, kv, ki, dirty, tree)
+        v = _select(-1, 1.0, state, e, m, n, tiles_x, leaves, kv, ki, dirty, tree)
         ranks[v] = rank
         rank += 1
         state[v] = 1
+        e[v] = np.inf
         _mark_box(v, m, n, box, tiles_x, tiles_y, ki, dirty)
         dirty[(v // n // TILE) * tiles_x + (v % n) // TILE] = True
         _scatter_box(v, 1.0, e, m, n, box)
@@ -713,7 +724,8 @@ def rank_cells(pattern: np.ndarray, sigma: float, *, progress: bool = False,
     worker = threading.Thread(target=low_ranks_guarded, daemon=True)
     worker.start()
     # phase 2 (this thread): add the largest voids of the 1s up to half
-    kv0, ki0, d0, tr0 = _selector(0, 1.0, state, e, m, n, tiles_x, ntiles, leaves)
+    e[state == 1] = np.inf  # masked selector: only the 0s compete
+    kv0, ki0, d0, tr0 = _selector(-1, 1.0, state, e, m, n, tiles_x, ntiles, leaves)
     rank = n0
     half = size // 2
     while rank < half:
