@@ -1,0 +1,572 @@
+"""The Mitsuba sampler plugins (issue 4): contract, pixel mapping, unbiasedness, blue noise, bad input.
+
+Runs in the session's variant (``llvm_ad_rgb`` here); the scalar subset is in test_samplers_scalar.py.
+Films are small (8x8 .. 64x64) and sample counts low, so that the whole file takes ~30 s.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+SAMPLERS = ["vcsampler", "bestcandidate", "zsobol"]
+
+
+@pytest.fixture(scope="module")
+def mi(mi_variant):
+    import mitsuba
+    import vcsampler.samplers as vs
+    vs.register()
+    return mitsuba
+
+
+@pytest.fixture(scope="module")
+def vs(mi):
+    import vcsampler.samplers
+    return vcsampler.samplers
+
+
+def _sampler(mi, name, spp, w=1, h=1, **extra):
+    d = {"type": name, "sample_count": spp, "film_width": w, "film_height": h}
+    d.update({k: v for k, v in extra.items()
+              if name == "vcsampler" or k not in ("mask_size", "mask", "pattern", "sigma")})
+    return mi.load_dict(d)
+
+
+def _chain(exc) -> str:
+    """Messages of an exception and its causes (mi.render wraps a plugin's error in its own)."""
+    out = []
+    while exc is not None:
+        out.append(str(exc))
+        exc = exc.__cause__ or exc.__context__
+    return " | ".join(out)
+
+
+def _np(x):
+    return np.array(x, dtype=np.float64)
+
+
+# ---- registration and API -----------------------------------------------------------------------
+
+def test_import_registers_and_xml_one_line(mi, vs, tmp_path):
+    import vcsampler
+    assert vcsampler.register is vs.register and vcsampler.bind is vs.bind
+    assert set(vs.register()) == {"vcsampler", "bestcandidate", "zsobol"}
+    xml = tmp_path / "scene.xml"
+    xml.write_text("""<scene version="3.0.0">
+      <sensor type="perspective">
+        <film type="hdrfilm"><integer name="width" value="9"/><integer name="height" value="7"/></film>
+        <sampler type="vcsampler"><integer name="sample_count" value="3"/>
+          <integer name="mask_size" value="64"/><string name="pattern" value="mask"/></sampler>
+      </sensor>
+      <integrator type="path"/><shape type="sphere"/><emitter type="constant"/>
+    </scene>""")
+    scene = vs.load_file(xml)
+    s = scene.sensors()[0].sampler()
+    assert s.film_grid.width == 9 and s.film_grid.height == 7 and s.pattern == "mask"
+    img = _np(mi.render(scene))
+    assert img.shape == (7, 9, 3) and np.isfinite(img).all()
+    # plain mi.load_file leaves it unbound -> clear error at seed(), no render with a wrong mapping
+    plain = mi.load_file(str(xml))
+    with pytest.raises(Exception) as err:
+        mi.render(plain)
+    assert "does not know the film" in _chain(err.value)
+    vs.bind(plain)
+    assert np.allclose(_np(mi.render(plain)), img)
+
+
+# ---- Mitsuba's sampler contract -------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", SAMPLERS)
+def test_one_pixel_histograms_uniform_wavefront(mi, name):
+    """All samples of one pixel: 1D and 2D histograms are uniform (chi-square, 1e-4 level)."""
+    from scipy import stats
+    spp = 1024
+    s = _sampler(mi, name, spp, mask_size=64)
+    s.seed(3, spp)
+    for _ in range(3):  # dimensions 0..5, alternating 1D / 2D
+        a = _np(s.next_1d())
+        p = s.next_2d()
+        x, y = _np(p.x), _np(p.y)
+        for v in (a, x, y):
+            assert v.min() >= 0 and v.max() < 1
+            counts = np.histogram(v, bins=16, range=(0, 1))[0]
+            assert stats.chisquare(counts).pvalue > 1e-4
+        counts2 = np.histogram2d(x, y, bins=8, range=[[0, 1], [0, 1]])[0].ravel()
+        assert stats.chisquare(counts2).pvalue > 1e-4
+
+
+def test_vcsampler_pixel_is_stratified(mi):
+    """vcsampler: each 1D dimension puts exactly one of the n samples in each stratum [i/n, (i+1)/n)
+    (the rotation stays inside the stratum); the default 'lattice' 2D set is a shifted rank-1 lattice,
+    so both of its projections are stratified the same way; the 'sobol' set is a rotated (0,4,2)-net
+    (at most 4 points in a 1/4 x 1/4 cell)."""
+    for spp in (16, 7):
+        s = _sampler(mi, "vcsampler", spp, mask_size=64)
+        s.seed(1, spp)
+        for _ in range(3):
+            v = _np(s.next_1d())
+            assert sorted(np.floor(v * spp).astype(int).tolist()) == list(range(spp))
+            p = s.next_2d()
+            for c in (_np(p.x), _np(p.y)):
+                assert sorted(np.floor(c * spp).astype(int).tolist()) == list(range(spp))
+    s = _sampler(mi, "vcsampler", 16, mask_size=64, pattern="sobol")
+    s.seed(2, 16)
+    p = s.next_2d()
+    cells = np.floor(_np(p.x) * 4).astype(int) * 4 + np.floor(_np(p.y) * 4).astype(int)
+    assert np.bincount(cells, minlength=16).max() <= 4
+
+
+@pytest.mark.parametrize("name,mask_size", [(n, 64) for n in SAMPLERS] + [("vcsampler", 48)])
+def test_marginal_uniform_over_seeds(mi, name, mask_size):
+    """Fixed pixels, samples and dimension over 64 seeds (1536 values) are uniform on [0, 1)
+    (rotation uniformity; mask_size 48 takes the non-power-of-two shift and jitter path)."""
+    from scipy import stats
+    import drjit as dr
+    vals = []
+    s = _sampler(mi, name, 4, 3, 2, mask_size=mask_size)
+    for seed in range(64):
+        s.seed(seed, 24)
+        s.next_1d()
+        vals.append(s.next_2d().y)
+    v = np.concatenate([_np(x) for x in vals])  # 64 seeds x 24 lanes; lanes differ in pixel/sample
+    dr.eval()
+    counts = np.histogram(v, bins=16, range=(0, 1))[0]
+    assert stats.chisquare(counts).pvalue > 1e-4
+
+
+@pytest.mark.parametrize("name", SAMPLERS)
+def test_scalar_use_matches_wavefront_use(mi, name):
+    """seed(s, 1) + advance() per sample (scalar use) draws the same numbers as one wavefront."""
+    spp = 8
+    s = _sampler(mi, name, spp, mask_size=64)
+    s.seed(5, spp)
+    wave = [_np(s.next_1d()), _np(s.next_2d().x), _np(s.next_1d())]
+    t = _sampler(mi, name, spp, mask_size=64)
+    t.seed(5, 1)
+    for j in range(spp):
+        got = [_np(t.next_1d())[0], _np(t.next_2d().x)[0], _np(t.next_1d())[0]]
+        assert got == [w[j] for w in wave]
+        t.advance()
+
+
+@pytest.mark.parametrize("name", SAMPLERS)
+def test_clone_reproduces_and_seed_changes(mi, name):
+    import drjit as dr
+    s = _sampler(mi, name, 4, 4, 4, mask_size=64)
+    s.seed(7, 64)
+    s.next_1d()
+    c = s.clone()
+    assert dr.all(c.next_2d().x == s.next_2d().x)
+    assert dr.all(c.next_1d() == s.next_1d())
+    f = s.fork()
+    f.seed(7, 64)
+    s.seed(7, 64)
+    assert dr.all(f.next_1d() == s.next_1d())
+    s.seed(8, 64)
+    f.seed(7, 64)
+    assert not dr.all(f.next_1d() == s.next_1d())
+
+
+@pytest.mark.parametrize("name", SAMPLERS)
+def test_reseed_does_not_recompile(mi, name):
+    import drjit as dr
+    s = _sampler(mi, name, 4, 4, 4, mask_size=64)
+    dr.set_flag(dr.JitFlag.KernelHistory, True)
+    try:
+        hits = []
+        for seed in (11, 12, 13):
+            s.seed(seed, 64)
+            v = s.next_1d() + s.next_2d().y
+            s.advance()
+            v = v + s.next_1d()
+            dr.eval(v)
+            hits.append([k["cache_hit"] for k in dr.kernel_history() if k["type"] == dr.KernelType.JIT])
+        assert hits[1] == hits[2] and all(hits[2]) and len(hits[2]) >= 1
+    finally:
+        dr.set_flag(dr.JitFlag.KernelHistory, False)
+
+
+# ---- pixel mapping -------------------------------------------------------------------------------
+
+def _vc_only(name):
+    return {}
+
+
+def _position_scene(mi, w, h, spp, sampler="vcsampler", spp_pass=None, crop=None, border=False,
+                    rfilter="box", seed=0):
+    film = {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": rfilter},
+            "pixel_format": "rgb", "sample_border": border}
+    if crop:
+        film.update(crop_offset_x=crop[0], crop_offset_y=crop[1], crop_width=crop[2], crop_height=crop[3])
+    integ = {"type": "aov", "aovs": "pp:position"}
+    if spp_pass:
+        integ["samples_per_pass"] = spp_pass
+    T = mi.ScalarTransform4f
+    return {"type": "scene", "integrator": integ,
+            "sensor": {"type": "orthographic", "to_world": T().look_at(origin=[0, 0, 1], target=[0, 0, 0], up=[0, 1, 0]),
+                       "film": film, "sampler": {"type": sampler, "sample_count": spp, "seed": seed,
+                                                 **({"mask_size": 64} if sampler == "vcsampler" else {})}},
+            "plane": {"type": "rectangle", "to_world": T().scale([10, 10, 1])}}
+
+
+def _test_ops(mi, NumpyOps):
+    """NumpyOps whose non-power-of-two permutation runs vectorised in the active (wavefront) variant."""
+    ops = NumpyOps(mi)
+    scalar_permute = ops.permute
+
+    def permute(j, n, seed):
+        if n & (n - 1) == 0:
+            return scalar_permute(j, n, seed)
+        j, seed = np.broadcast_arrays(np.asarray(j, np.uint32), np.asarray(seed, np.uint32))
+        return np.array(mi.permute_kensler(mi.UInt32(j.ravel()), n, mi.UInt32(seed.ravel())), np.uint32)
+    ops.permute = permute
+    return ops
+
+
+def _expected_offsets(mi, sampler, ax, ay, spp, render_seed=0):
+    """Mean pixel-sample offset (dimension 0) of film pixels (ax, ay), computed from the pixel
+    coordinates with the numpy arithmetic -- independent of Mitsuba's lane layout."""
+    from vcsampler.samplers import hashing
+    from vcsampler.samplers.base import NumpyOps
+    from vcsampler.samplers.vcsampler import MaskRotation, rotation_table, value_2d
+    ops = _test_ops(mi, NumpyOps)
+    rows, cols = sampler.mask.shape
+    rot = MaskRotation(ops, rotation_table(sampler.mask.ranks), rows, cols)
+    base = np.ascontiguousarray(np.asarray(sampler._base if spp > 1 else [sampler._base]), np.uint32).ravel()
+    ax, ay = np.repeat(ax.ravel(), spp), np.repeat(ay.ravel(), spp)
+    j = hashing.u32(np.tile(np.arange(spp), ax.size // spp))
+    key = hashing.combine_int(hashing.mix32_int(sampler._base_seed), render_seed)
+    rkey = hashing.u32([hashing.combine_int(key, 0)])
+    axu, ayu = hashing.u32(ax), hashing.u32(ay)
+    pixkey = hashing.combine(hashing.mix32(axu), ayu)
+    vx, vy = value_2d(ops, rot, base, spp, rkey, hashing.u32([0]), j, hashing.u32(ax % cols),
+                      hashing.u32(ay % rows), pixkey, sampler._basis)
+    fx, fy = ops.to_float(vx).astype(np.float64), ops.to_float(vy).astype(np.float64)
+    return fx.reshape(-1, spp).mean(1), fy.reshape(-1, spp).mean(1)
+
+
+def _check_positions(img, ax, ay, ox, oy):
+    """World x (y) of the hit is affine in the film coordinate ax + ox (ay + oy): fit and check residuals."""
+    for world, film in ((img[..., 0].ravel(), (ax + ox.reshape(ax.shape)).ravel()),
+                        (img[..., 1].ravel(), (ay + oy.reshape(ay.shape)).ravel())):
+        A = np.stack([film, np.ones_like(film)], 1)
+        coef, *_ = np.linalg.lstsq(A, world, rcond=None)
+        resid = world - A @ coef
+        pixel = abs(coef[0])
+        # float32 positions of a 20-unit plane: ~1e-6; a wrong mapping is off by a sample offset
+        # difference, ~0.1-0.5 pixel
+        assert np.abs(resid).max() < 1e-3 * pixel, np.abs(resid).max() / pixel
+
+
+@pytest.mark.parametrize("case", ["single", "passes", "npot", "crop"])
+def test_pixel_mapping_exact(mi, vs, case):
+    w, h, spp = 12, 10, 4
+    kw = {}
+    if case == "passes":
+        kw["spp_pass"] = 1
+    if case == "npot":
+        spp = 3
+    if case == "crop":
+        kw["crop"] = (3, 2, 7, 5)
+    scene = vs.load_dict(_position_scene(mi, w, h, spp, seed=3, **kw))
+    img = _np(mi.render(scene, seed=2))
+    sampler = scene.sensors()[0].sampler()
+    cx, cy = (kw["crop"][0], kw["crop"][1]) if "crop" in kw else (0, 0)
+    hh, ww = img.shape[:2]
+    ay, ax = np.mgrid[cy:cy + hh, cx:cx + ww]
+    ox, oy = _expected_offsets(mi, sampler, ax, ay, spp, render_seed=2)
+    _check_positions(img, ax, ay, ox, oy)
+    # and the mapping check is not vacuous: shifting the expected offsets by one pixel fails
+    with pytest.raises(AssertionError):
+        _check_positions(img, ax, ay, np.roll(ox, 1), np.roll(oy, 1))
+    if case == "passes":  # a multi-pass render draws the very samples of the single-pass one
+        single = _np(mi.render(vs.load_dict(_position_scene(mi, w, h, spp, seed=3)), seed=2))
+        assert np.allclose(img, single, atol=1e-5)
+
+
+@pytest.mark.parametrize("name", SAMPLERS)
+def test_crop_matches_full_render(mi, vs, name):
+    """A crop of the film renders the very samples of those pixels in the full render (box filter)."""
+    full = _np(mi.render(vs.load_dict(_position_scene(mi, 12, 10, 4, sampler=name, seed=5,
+                                                      **_vc_only(name)))))
+    crop = _np(mi.render(vs.load_dict(_position_scene(mi, 12, 10, 4, sampler=name, seed=5,
+                                                      crop=(3, 2, 7, 5), **_vc_only(name)))))
+    assert np.abs(crop - full[2:7, 3:10]).max() < 1e-5
+
+
+@pytest.mark.parametrize("name,extra", [("zsobol", {}), ("vcsampler", {"pattern": "net", "mask_size": 64})])
+def test_pixel_sets_are_nets(mi, name, extra):
+    """zsobol and vcsampler 'net': the 16 samples of each pixel are a (0,4,2)-net in a 2D dimension
+    (one point in every elementary interval of area 1/16)."""
+    s = _sampler(mi, name, 16, 4, 4, **extra)
+    for seed in (0, 1):
+        s.seed(seed, 256)
+        s.next_1d()
+        p = s.next_2d()
+        x, y = _np(p.x).reshape(16, 16), _np(p.y).reshape(16, 16)
+        for a, b in [(1, 16), (2, 8), (4, 4), (8, 2), (16, 1)]:
+            cells = np.floor(x * a).astype(int) * b + np.floor(y * b).astype(int)
+            assert all(len(np.unique(c)) == 16 for c in cells)
+
+
+def test_zsobol_sample_count_and_limits(mi):
+    """zsobol rounds sample_count up to a power of two and refuses Morton indices over 32 bits."""
+    assert _sampler(mi, "zsobol", 6, 4, 4).sample_count() == 8
+    with pytest.raises(Exception, match="32 bits"):
+        _sampler(mi, "zsobol", 4096, 1 << 15, 1).seed(0, 1)
+
+
+def test_pixel_mapping_sample_border(mi, vs):
+    """sample_border with a tent filter (border 1): the lane grid is (w+2)x(h+2) from (-1, -1); the
+    image must equal the splat of the expected samples of all those pixels."""
+    w, h, spp = 10, 8, 4
+    scene = vs.load_dict(_position_scene(mi, w, h, spp, border=True, rfilter="tent", seed=1))
+    sampler = scene.sensors()[0].sampler()
+    g = sampler.film_grid
+    assert (g.width, g.height, g.origin_x, g.origin_y) == (w + 2, h + 2, -1, -1)
+    img = _np(mi.render(scene))
+    # splat: sample at film position q gets tent weight (1-|dx|)(1-|dy|) at pixel centres within 1
+    ay, ax = np.mgrid[-1:h + 1, -1:w + 1]
+    ox_all, oy_all = _expected_offsets_all(mi, sampler, ax, ay, spp)
+    qx, qy = (np.repeat(ax.ravel(), spp) + ox_all), (np.repeat(ay.ravel(), spp) + oy_all)
+    # world position is affine in q: fit a, b on the interior using the splatted film coordinate
+    num_x = np.zeros((h, w)); num_y = np.zeros((h, w)); den = np.zeros((h, w))
+    for py in range(h):
+        for px in range(w):
+            wx = np.clip(1 - np.abs(qx - (px + 0.5)), 0, None)
+            wy = np.clip(1 - np.abs(qy - (py + 0.5)), 0, None)
+            wgt = wx * wy
+            num_x[py, px] = (wgt * qx).sum(); num_y[py, px] = (wgt * qy).sum(); den[py, px] = wgt.sum()
+    fx, fy = num_x / den, num_y / den  # expected mean film coordinate per pixel
+    for world, film in ((img[..., 0].ravel(), fx.ravel()), (img[..., 1].ravel(), fy.ravel())):
+        A = np.stack([film, np.ones_like(film)], 1)
+        coef, *_ = np.linalg.lstsq(A, world, rcond=None)
+        # Mitsuba evaluates the filter from a 32-entry table: allow 2 % of a pixel
+        assert np.abs(world - A @ coef).max() < 0.02 * abs(coef[0])
+
+
+def _expected_offsets_all(mi, sampler, ax, ay, spp):
+    """Per-sample (not averaged) dimension-0 offsets for film pixels (ax, ay)."""
+    from vcsampler.samplers import hashing
+    from vcsampler.samplers.base import NumpyOps
+    from vcsampler.samplers.vcsampler import MaskRotation, rotation_table, value_2d
+    ops = _test_ops(mi, NumpyOps)
+    rows, cols = sampler.mask.shape
+    rot = MaskRotation(ops, rotation_table(sampler.mask.ranks), rows, cols)
+    base = np.asarray(sampler._base, np.uint32).ravel()
+    axr, ayr = np.repeat(ax.ravel(), spp), np.repeat(ay.ravel(), spp)
+    j = hashing.u32(np.tile(np.arange(spp), ax.size))
+    key = hashing.combine_int(hashing.mix32_int(sampler._base_seed), 0)
+    rkey = hashing.u32([hashing.combine_int(key, 0)])
+    axu, ayu = hashing.u32(axr), hashing.u32(ayr)
+    pixkey = hashing.combine(hashing.mix32(axu), ayu)
+    vx, vy = value_2d(ops, rot, base, spp, rkey, hashing.u32([0]), j, hashing.u32(axr % cols),
+                      hashing.u32(ayr % rows), pixkey, sampler._basis)
+    return ops.to_float(vx).astype(np.float64), ops.to_float(vy).astype(np.float64)
+
+
+# ---- unbiasedness ---------------------------------------------------------------------------------
+
+def _cbox(mi, vs, sampler, size, spp, **extra):
+    """The Cornell box opened at the top and lit by a constant sky: paths bounce several times and
+    every path's contribution is bounded (no fireflies), so variance estimates are reliable; a box
+    filter keeps the pixels' errors independent of their neighbours'."""
+    d = mi.cornell_box()
+    del d["light"], d["ceiling"]
+    d["sky"] = {"type": "constant"}
+    d["integrator"] = {"type": "path", "max_depth": 6}
+    d["sensor"]["film"].update(width=size, height=size, rfilter={"type": "box"})
+    d["sensor"]["sampler"] = {"type": sampler, "sample_count": spp, **extra}
+    return vs.load_dict(d)
+
+
+@pytest.fixture(scope="module")
+def cbox_reference(mi, vs):
+    """Independent-sampler reference of the 12x12 box: per-pixel mean and variance of the mean of 16
+    renders of 256 spp, and the same for the image mean.  Seeds are 100003 apart: Mitsuba's
+    ``independent`` streams of nearby render seeds overlap."""
+    scene = _cbox(mi, vs, "independent", 12, 256)
+    imgs = np.stack([_np(mi.render(scene, seed=100003 * (s + 1))) for s in range(16)])
+    means = imgs.mean(axis=(1, 2, 3))
+    return imgs.mean(0), imgs.var(0, ddof=1) / 16, means.mean(), means.var(ddof=1) / 16
+
+
+def _bias_stats(mi, imgs, reference):
+    ref, var_ref, gref, gvar_ref = reference
+    n = len(imgs)
+    mean, var = imgs.mean(0), imgs.var(0, ddof=1)
+    ok = (var > 0) & (var_ref > 0)
+    z = (mean - ref)[ok] / np.sqrt(var[ok] / n + var_ref[ok])
+    g = imgs.mean(axis=(1, 2, 3))
+    t = (g.mean() - gref) / np.sqrt(g.var(ddof=1) / n + gvar_ref)
+    return t, (z ** 2).mean(), z.size
+
+
+@pytest.mark.parametrize("name,extra", [("vcsampler", {"mask_size": 64}),
+                                        ("vcsampler", {"mask_size": 64, "pattern": "sobol"}),
+                                        ("vcsampler", {"mask_size": 64, "pattern": "net"}),
+                                        ("vcsampler", {"mask_size": 64, "pattern": "mask"}),
+                                        ("vcsampler", {"mask_size": 64, "pattern": "bestcandidate"}),
+                                        ("bestcandidate", {}), ("zsobol", {})])
+def test_unbiased_against_independent(mi, vs, cbox_reference, name, extra):
+    """40 renders (seeds 0..39, 4 spp) against the independent reference.
+
+    * image mean: t = (mean of the 40 image means - reference) / its standard error (the 40 image
+      means are independent: one seed each); unbiased -> |t| < 4 (measured |t| < 1).  The standard
+      error is ~0.3 % of the mean, so a bias of 1.5 % fails.
+    * per pixel and channel: z = (mean - ref) / sqrt(var / 40 + var_ref); mean(z^2) is ~1.05 for an
+      unbiased sampler (t with 39 degrees of freedom; measured 1.0-1.3); the bound 1.8 catches a bias
+      confined to some pixels.
+    A negative control (all dimensions drawing the same value) must fail the same check.
+    """
+    scene = _cbox(mi, vs, name, 12, 4, **extra)
+    imgs = np.stack([_np(mi.render(scene, seed=s)) for s in range(40)])
+    t, z2, count = _bias_stats(mi, imgs, cbox_reference)
+    assert count > 300
+    assert abs(t) < 4, t
+    assert z2 < 1.8, z2
+    if name == "vcsampler" and extra.get("pattern") is None:
+        sampler = scene.sensors()[0].sampler()
+        sampler._next_dim = lambda: mi.UInt32(0)  # a dimension bug: every call reuses dimension 0
+        bad = np.stack([_np(mi.render(scene, seed=s)) for s in range(40)])
+        t_bad, z2_bad, _ = _bias_stats(mi, bad, cbox_reference)
+        assert abs(t_bad) > 4 or z2_bad > 1.8, (t_bad, z2_bad)
+
+
+# ---- screen-space blue noise ----------------------------------------------------------------------
+
+def _low_fraction(e):
+    n = e.shape[0]
+    p = np.abs(np.fft.fft2(e - e.mean())) ** 2
+    k = np.fft.fftfreq(n) * n
+    r = np.hypot(k[:, None], k[None, :])
+    p[0, 0] = 0
+    return p[(r > 0) & (r <= n / 8)].sum() / p.sum()
+
+
+@pytest.mark.parametrize("name,pattern,spp", [("vcsampler", "lattice", 1), ("vcsampler", "sobol", 1),
+                                              ("vcsampler", "mask", 1), ("zsobol", None, 1),
+                                              ("vcsampler", "lattice", 4), ("vcsampler", "lattice", 16),
+                                              ("vcsampler", "net", 4), ("vcsampler", "net", 16),
+                                              ("zsobol", None, 16)])
+def test_blue_noise_error(mi, name, pattern, spp):
+    """64x64 pixels: the pixel-mean error image of a smooth integrand over dimensions 0..3 has a
+    fraction of its power at |k| <= N/8 far below white noise's (~pi/64 = 0.049; measured 0.003-0.010
+    for these cases).  The bound 0.015 is under a third of white noise; the independent sampler is
+    checked to be near 0.049.  (Patterns 'sobol' and 'mask' rotate over the whole torus and lose the
+    blue noise above 1 spp: not asserted.)"""
+    n = 64
+
+    def error_image(s):
+        p0 = s.next_2d(); a1 = _np(s.next_1d()); p2 = s.next_2d(); a3 = _np(s.next_1d())
+        x, y, u, v = _np(p0.x), _np(p0.y), _np(p2.x), _np(p2.y)
+        f = (np.exp(-((x - .5) ** 2 + (y - .5) ** 2) / 0.1) + a1 ** 2
+             + np.exp(-((u - .3) ** 2 + (v - .6) ** 2) / 0.2) + np.sin(3 * a3))
+        return f.reshape(n, n, spp).mean(2)
+
+    s = _sampler(mi, name, spp, n, n, mask_size=128, **({"pattern": pattern} if pattern else {}))
+    ind = mi.load_dict({"type": "independent", "sample_count": spp})
+    for seed in (0, 1):
+        s.seed(seed, n * n * spp)
+        assert _low_fraction(error_image(s)) < 0.015
+        ind.seed(seed, n * n * spp)
+        assert 0.03 < _low_fraction(error_image(ind)) < 0.07
+
+
+# ---- bad input ------------------------------------------------------------------------------------
+
+def test_bad_input(mi, vs, tmp_path):
+    with pytest.raises(Exception, match="pattern"):
+        _sampler(mi, "vcsampler", 4, pattern="halton")
+    with pytest.raises(Exception, match="power-of-two"):
+        _sampler(mi, "vcsampler", 3, pattern="net")
+    with pytest.raises(Exception, match="unreferenced property"):  # a typo is not silently ignored
+        _sampler(mi, "vcsampler", 4, mask_sise=64)
+    with pytest.raises(Exception, match="sample_count"):
+        _sampler(mi, "vcsampler", 0)
+    with pytest.raises(Exception, match="sample_count"):
+        _sampler(mi, "bestcandidate", 0)
+    with pytest.raises(Exception, match="does not exist"):
+        _sampler(mi, "vcsampler", 4, mask=str(tmp_path / "missing.npy"))
+    bad = tmp_path / "corrupt.npy"
+    np.save(bad, np.zeros((8, 8), np.uint32))  # not a permutation
+    with pytest.raises(Exception, match="corrupt"):
+        _sampler(mi, "vcsampler", 4, mask=str(bad))
+    (tmp_path / "junk.npy").write_bytes(b"not numpy")
+    with pytest.raises(Exception, match="not a readable"):
+        _sampler(mi, "vcsampler", 4, mask=str(tmp_path / "junk.npy"))
+    with pytest.raises(Exception, match="mask_size"):
+        _sampler(mi, "vcsampler", 4, mask_size=1)
+    s = mi.load_dict({"type": "vcsampler", "sample_count": 4, "mask_size": 64})
+    with pytest.raises(Exception, match="does not know the film"):
+        s.seed(0, 64)
+    with pytest.raises(Exception, match="seed"):
+        s.next_1d()
+    s = _sampler(mi, "vcsampler", 4, 5, 5, mask_size=64)
+    with pytest.raises(Exception, match="binding is wrong"):
+        s.seed(0, 64)  # 64 lanes are no whole number of samples per pixel of a 5x5 film
+    with pytest.raises(ValueError, match="sample_count"):
+        s.set_sample_count(0)
+
+
+def test_mask_file_and_set_sample_count(mi, vs, tmp_path):
+    """A mask file from save_mask is used as is; set_sample_count (mi.render(spp=...)) rebuilds tables."""
+    import drjit as dr
+    from vcsampler.mask import cached_mask, save_mask
+    path = save_mask(cached_mask(64), tmp_path / "m.npy")
+    s = _sampler(mi, "vcsampler", 4, 2, 2, mask=str(path))
+    assert s.mask.shape == (64, 64) and np.array_equal(s.mask.ranks, cached_mask(64).ranks)
+    t = _sampler(mi, "vcsampler", 4, 2, 2, mask_size=64)
+    s.seed(0, 16); t.seed(0, 16)
+    assert dr.all(s.next_2d().x == t.next_2d().x)
+    s.set_sample_count(9)
+    s.seed(0, 36)
+    v = _np(s.next_1d()).reshape(4, 9)
+    assert all(len(np.unique(np.floor(r * 9))) >= 8 for r in v)
+
+
+def test_render_command(mi, tmp_path, capsys):
+    from vcsampler.cli import main
+    scene = tmp_path / "s.xml"
+    scene.write_text("""<scene version="3.0.0"><integrator type="path"/>
+      <sensor type="perspective">
+        <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="12"/></film>
+        <sampler type="independent"><integer name="sample_count" value="2"/></sampler>
+      </sensor><shape type="sphere"/><emitter type="constant"/></scene>""")
+    out = tmp_path / "o.exr"
+    assert main(["render", str(scene), "--sampler", "vcsampler", "--spp", "4", "-o", str(out)]) == 0
+    assert out.exists() and "sampler vcsampler, 4 spp" in capsys.readouterr().out
+    img = np.array(mi.Bitmap(str(out)))
+    assert img.shape[:2] == (12, 16) and np.isfinite(img).all()
+    assert main(["render", str(scene), "--sampler", "nosuchsampler"]) == 2
+    assert "nosuchsampler" in capsys.readouterr().err
+    assert main(["render", str(tmp_path / "missing.xml")]) == 2
+
+
+@pytest.mark.parametrize("integrator", ["path", "direct", "volpath", "prb", "aov"])
+def test_integrators(mi, vs, integrator):
+    """vcsampler renders with Mitsuba's integrators (prb: the Python ADIntegrator, which clones the
+    sampler); the aov depth image (smooth, bounded) matches the independent sampler's within 2 %."""
+    d = mi.cornell_box()
+    d["integrator"] = {"type": integrator} if integrator != "aov" else {"type": "aov", "aovs": "dd.y:depth"}
+    d["sensor"]["film"].update(width=8, height=8)
+    d["sensor"]["sampler"] = {"type": "vcsampler", "sample_count": 8, "mask_size": 64}
+    img = _np(mi.render(vs.load_dict(d), seed=1))
+    assert img.shape[:2] == (8, 8) and np.isfinite(img).all() and img.mean() > 0
+    if integrator == "aov":
+        d["sensor"]["sampler"] = {"type": "independent", "sample_count": 256}
+        ref = _np(mi.render(mi.load_dict(d), seed=1))
+        assert abs(img.mean() / ref.mean() - 1) < 0.02
+
+
+def test_clone_is_independent_of_set_sample_count(mi):
+    import drjit as dr
+    s = _sampler(mi, "vcsampler", 4, 2, 2, mask_size=64)
+    s.seed(0, 16)
+    c = s.clone()
+    c.set_sample_count(16)
+    assert s.sample_count() == 4 and c.sample_count() == 16
+    s.seed(0, 16)
+    t = _sampler(mi, "vcsampler", 4, 2, 2, mask_size=64)
+    t.seed(0, 16)
+    assert dr.all(s.next_2d().x == t.next_2d().x)

@@ -1,0 +1,116 @@
+"""Numpy-only parts of the sampler plugins: hashing, base point sets, film binding, ZSobol indexing."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vcsampler.samplers import binding, hashing, patterns, zsobol
+from vcsampler.samplers.base import NumpyOps
+
+
+def test_mix32_is_a_bijection_with_avalanche():
+    x = np.arange(1 << 16, dtype=np.uint32)
+    h = hashing.mix32(x)
+    assert len(np.unique(h)) == x.size
+    assert hashing.mix32_int(12345) == int(hashing.mix32(np.array([12345], np.uint32))[0])
+    # flipping one input bit flips each output bit with probability ~1/2 (consecutive inputs unrelated)
+    flips = np.unpackbits((h ^ hashing.mix32(x ^ np.uint32(1))).view(np.uint8)).mean()
+    assert 0.45 < flips < 0.55
+    assert hashing.combine_int(3, 4) == int(hashing.combine(np.array([3], np.uint32), np.array([4], np.uint32))[0])
+
+
+@pytest.mark.parametrize("n", [1, 2, 4, 16, 256])
+def test_permute_pow2_is_a_permutation(n):
+    for p in (0, 1, 0xDEADBEEF, 12345):
+        v = hashing.permute_pow2(np.arange(n, dtype=np.uint32), n, np.uint32(p))
+        assert sorted(v.tolist()) == list(range(n))
+
+
+def test_base_sets():
+    assert np.array_equal(patterns.lattice_1d(4), np.array([0, 1 << 30, 2 << 30, 3 << 30], np.uint32))
+    pts = patterns.sobol_02(64).astype(np.float64) / 2 ** 32
+    for a in range(7):  # (0,6,2)-net: every elementary box of area 1/64 holds one point
+        bx, by = 2 ** a, 2 ** (6 - a)
+        cells = np.floor(pts[:, 0] * bx) * by + np.floor(pts[:, 1] * by)
+        assert len(np.unique(cells)) == 64
+    ranks = np.random.default_rng(0).permutation(64).reshape(8, 8)
+    pos = patterns.mask_positions(ranks, 3).astype(np.float64) / 2 ** 32
+    for k in range(3):
+        y, x = np.argwhere(ranks == k)[0]
+        assert np.allclose(pos[k], [(x + 0.5) / 8, (y + 0.5) / 8])
+    with pytest.raises(ValueError, match="sample_count"):
+        patterns.mask_positions(ranks, 65)
+
+
+def test_rotation_is_a_bijection_of_the_hash():
+    """For a power-of-two mask the rotation u(h) of a pixel is a bijection of the 32-bit shift hash
+    (shift bits + jitter bits partition h, the mask is a permutation): exactly uniform over seeds."""
+    from vcsampler.samplers.vcsampler import MaskRotation, rotation_table
+    ranks = np.random.default_rng(1).permutation(16).reshape(4, 4).astype(np.uint32)
+    rot = MaskRotation(NumpyOps(), rotation_table(ranks), 4, 4)
+    h = np.random.default_rng(2).integers(0, 2 ** 32, 200000, dtype=np.uint64).astype(np.uint32)
+    u = rot.table[(((h >> 16) & 3) * 4 + (h & 3)).astype(np.int64)] + rot._jitter(h, np.uint32(0))
+    assert len(np.unique(u)) == len(np.unique(h))
+    counts = np.bincount((u >> 28).astype(np.int64), minlength=16)
+    assert counts.min() > 0.9 * counts.mean()
+
+
+def test_binding_helpers():
+    assert binding.auto_block_size(12, 10, 3) == 8 and binding.auto_block_size(70, 33, 3) == 32
+    assert binding.spiral_blocks(3, 3, 1)[:5] == ((1, 1), (2, 1), (2, 2), (1, 2), (0, 2))
+    assert binding.morton_decode2(0b1101) == (3, 2)
+    g = binding.FilmGrid(4, 3)
+    assert binding.lane_layout(g, 48, 8) == 4
+    with pytest.raises(binding.UnboundSamplerError, match="binding is wrong"):
+        binding.lane_layout(g, 50, 8)
+    with pytest.raises(binding.UnboundSamplerError, match="does not divide"):
+        binding.lane_layout(g, 36, 8)
+    with pytest.raises(ValueError, match="width"):
+        binding.FilmGrid(0, 3)
+    # 2x2 grid, one 2x2 block: exact, seed value 4 S + morton
+    assert binding.decode_scalar_seed(1, binding.FilmGrid(2, 2), 2) == (1, 0, 0)
+    assert binding.decode_scalar_seed(4 * 7 + 2, binding.FilmGrid(2, 2), 2) == (0, 1, 7)
+    # 3x2 grid, 2x2 blocks cover 8 > 6 pixels: render seed 0 assumed
+    assert binding.decode_scalar_seed(3, binding.FilmGrid(1, 2), 2) is None  # past the partial block
+    assert binding.decode_scalar_seed(0, binding.FilmGrid(3, 2), 2) == (2, 0, 0)  # spiral starts mid
+    assert binding.decode_scalar_seed(4, binding.FilmGrid(3, 2), 2) == (0, 0, 0)
+    with pytest.raises(binding.UnboundSamplerError, match="render seed 0"):
+        binding.decode_scalar_seed(8, binding.FilmGrid(3, 2), 2)
+
+
+def test_zsobol_index_helpers():
+    x = np.arange(256, dtype=np.uint32)
+    assert np.array_equal(zsobol.brev32(zsobol.brev32(x)), x)
+    assert int(zsobol.brev32(np.array([1], np.uint32))[0]) == 1 << 31
+    m = zsobol.morton2(np.array([3], np.uint32), np.array([2], np.uint32))
+    assert int(m[0]) == 0b1101 and binding.morton_decode2(int(m[0])) == (3, 2)
+    assert np.array_equal(zsobol.sobol_dim1(np.arange(64, dtype=np.uint32), 6), patterns.sobol_2(np.arange(64)))
+    # the digit shuffle permutes each aligned block of 4**k indices onto an aligned block
+    lay = zsobol.ZSobolLayout(4, 4, 16)
+    perms = NumpyOps().table(zsobol.DIGIT_PERMUTATIONS)
+    idx = zsobol.shuffled_index(NumpyOps(), perms, lay, np.arange(256, dtype=np.uint32), np.uint32(3))
+    assert sorted(idx.tolist()) == list(range(256))
+    assert all(len(set((idx[16 * p:16 * p + 16] >> 4).tolist())) == 1 for p in range(16))
+    lay_odd = zsobol.ZSobolLayout(2, 2, 8)
+    idx = zsobol.shuffled_index(NumpyOps(), perms, lay_odd, np.arange(32, dtype=np.uint32), np.uint32(0))
+    assert sorted(idx.tolist()) == list(range(32))
+    v = zsobol.owen_scramble(np.arange(1024, dtype=np.uint32) << 22, np.uint32(77))
+    assert len(np.unique(v >> 22)) == 1024  # a scramble of a stratified set stays stratified
+
+
+@pytest.mark.parametrize("n", [2, 3, 7, 16, 64, 100, 1024])
+def test_rank1_lattice(n):
+    """Korobov lattice: g coprime to n (both projections take every value i/n), the reduced basis spans
+    a cell of area 1/n, and shifting by a basis vector maps the lattice onto itself."""
+    import math
+    pts, (b1, b2) = patterns.rank1_lattice(n)
+    g = patterns.korobov_generator(n)
+    assert math.gcd(g, n) == 1
+    for c in (pts[:, 0], pts[:, 1]):
+        assert np.array_equal(np.sort(c), patterns.lattice_1d(n))
+    assert abs(b1[0] * b2[1] - b1[1] * b2[0]) == n
+    lattice = {(int(k), int(k * g % n)) for k in range(n)}
+    for bx, by in (b1, b2):
+        assert {((x + bx) % n, (y + by) % n) for x, y in lattice} == lattice
+    if n >= 64:  # well spread: minimum distance above 80 % of the hexagonal lattice's
+        assert patterns._min_dist2(n, g) >= 0.8 ** 2 * 2 * n / np.sqrt(3)

@@ -1,0 +1,79 @@
+"""The sampler plugins in ``scalar_rgb``: same samples as the wavefront variant, contract, errors.
+
+Switches the Mitsuba variant for this module only (restored afterwards).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from test_samplers import _chain, _position_scene
+
+
+@pytest.fixture(scope="module")
+def variants(mi_variant):
+    import mitsuba as mi
+    before = mi.variant()
+    yield before
+    mi.set_variant(before)
+    import vcsampler.samplers as vs
+    vs.register()
+
+
+def _use(variant):
+    import mitsuba as mi
+    import vcsampler.samplers as vs
+    mi.set_variant(variant)
+    vs.register()
+    return mi, vs
+
+
+@pytest.mark.parametrize("name", ["vcsampler", "bestcandidate", "zsobol"])
+@pytest.mark.parametrize("size,seed", [((12, 10), 0), ((40, 20), 0), ((16, 16), 3)])
+def test_scalar_render_equals_wavefront_render(variants, name, size, seed):
+    """Per-pixel seeding + advance() in scalar_rgb draws exactly the wavefront samples: the position
+    AOV images agree to float rounding (the pixel is recovered from Mitsuba's seed value; 40x20 has
+    several blocks along the spiral; 16x16 is a multiple of the block size, so a render seed != 0 is
+    recovered too)."""
+    w, h = size
+    images = {}
+    for variant in (variants, "scalar_rgb"):
+        if variant == "scalar_rgb" and variants == "scalar_rgb" and images:
+            continue
+        mi, vs = _use(variant)
+        d = _position_scene(mi, w, h, 4, sampler=name, seed=4)
+        images[variant] = np.array(mi.render(vs.load_dict(d), seed=seed))
+    a, b = images[variants], images["scalar_rgb"]
+    assert a.shape == b.shape == (h, w, 3)
+    assert np.abs(a - b).max() < 1e-5
+
+
+def test_scalar_contract_and_errors(variants):
+    from scipy import stats
+    mi, vs = _use("scalar_rgb")
+    spp = 256
+    s = mi.load_dict({"type": "vcsampler", "sample_count": spp, "film_width": 1, "film_height": 1,
+                      "mask_size": 64})
+    s.seed(0)
+    xs, ys, zs = [], [], []
+    for _ in range(spp):
+        p = s.next_2d()
+        xs.append(p[0]); ys.append(p[1]); zs.append(s.next_1d())
+        s.advance()
+    for v in (xs, ys, zs):
+        v = np.array(v)
+        assert 0 <= v.min() and v.max() < 1
+        assert stats.chisquare(np.histogram(v, bins=16, range=(0, 1))[0]).pvalue > 1e-4
+    # the 1D dimension is stratified: one sample per 1/256 stratum (up to 24-bit edge rounding)
+    assert len(np.unique(np.floor(np.array(zs) * spp))) >= spp - 2
+    c = s.clone()
+    assert c.next_1d() == s.next_1d()
+
+    unbound = mi.load_dict({"type": "vcsampler", "sample_count": 4, "mask_size": 64})
+    with pytest.raises(Exception, match="does not know the film"):
+        unbound.seed(0)
+    # a multi-pass scalar render: Mitsuba's seed values then name blocks of later passes -> refused
+    d = _position_scene(mi, 12, 10, 4, spp_pass=2)
+    with pytest.raises(Exception) as err:
+        mi.render(vs.load_dict(d))
+    assert "render seed 0" in _chain(err.value)

@@ -1,0 +1,120 @@
+"""Mitsuba 3 sampler plugins: ``vcsampler``, ``bestcandidate`` and ``zsobol``.
+
+* :func:`register` -- register the plugins with ``mi.register_sampler`` for the active variant (selects
+  one with :func:`vcsampler.variant` when none is active).  ``import vcsampler`` calls it when a
+  variant is already active; call it again after ``mi.set_variant``.
+* :func:`bind` -- tell the samplers of a loaded scene the film they render (Mitsuba does not pass the
+  film size to samplers).  :func:`load_file` / :func:`load_dict` load and bind in one step.
+
+Switching a scene to the sampler is one line of XML::
+
+    <sampler type="vcsampler"><integer name="sample_count" value="16"/></sampler>
+
+then ``scene = vcsampler.load_file("scene.xml")`` and ``mi.render(scene)``.
+"""
+from __future__ import annotations
+
+from .binding import FilmGrid, UnboundSamplerError, film_grid  # noqa: F401
+
+#: plugin name -> factory(mi, dr) of the plugin class for the active variant
+PLUGINS = {}
+
+
+def _factories():
+    from .bestcandidate import bestcandidate_class
+    from .vcsampler import vcsampler_class
+    out = {"vcsampler": vcsampler_class, "bestcandidate": bestcandidate_class}
+    try:
+        from .zsobol import zsobol_class
+        out["zsobol"] = zsobol_class
+    except ImportError:  # pragma: no cover - zsobol module absent
+        pass
+    return out
+
+
+_registered: set[str] = set()
+
+
+def register() -> list[str]:
+    """Register the sampler plugins for the active Mitsuba variant; returns their names."""
+    import drjit as dr
+    import mitsuba as mi
+    if mi.variant() is None:
+        from ..variants import variant
+        variant()
+    names = []
+    for name, factory in _factories().items():
+        cls = factory(mi, dr)
+        PLUGINS[name] = factory
+        mi.register_sampler(name, (lambda c: (lambda props: c(props)))(cls))
+        names.append(name)
+    _registered.add(mi.variant())
+    return names
+
+
+def _ensure_registered():
+    import mitsuba as mi
+    if mi.variant() is None or mi.variant() not in _registered:
+        register()
+
+
+def plugin_class(name: str):
+    """The Python class of plugin ``name`` for the active variant."""
+    import drjit as dr
+    import mitsuba as mi
+    _ensure_registered()
+    return _factories()[name](mi, dr)
+
+
+def is_screen_sampler(sampler) -> bool:
+    return hasattr(sampler, "bind_film") and hasattr(sampler, "_grid")
+
+
+def bind(scene_or_sensor, block_size: int | None = None):
+    """Bind the screen-space samplers of a scene's sensors (or of one sensor) to their films.
+
+    ``block_size``: the integrator's ``block_size`` if the scene sets one (scalar variants only).
+    Returns the argument.
+    """
+    import mitsuba as mi
+    if isinstance(scene_or_sensor, mi.Scene):
+        sensors = scene_or_sensor.sensors()
+    elif isinstance(scene_or_sensor, mi.Sensor):
+        sensors = [scene_or_sensor]
+    else:
+        raise ValueError(f"bind: expected a mitsuba Scene or Sensor, got {type(scene_or_sensor).__name__}")
+    for sensor in sensors:
+        sampler = sensor.sampler()
+        if is_screen_sampler(sampler):
+            sampler.bind_film(sensor.film(), block_size)
+    return scene_or_sensor
+
+
+def load_file(path, **params):
+    """``mi.load_file(path, **params)`` with the plugins registered and the samplers bound to the film."""
+    import mitsuba as mi
+    _ensure_registered()
+    scene = mi.load_file(str(path), **params)
+    return bind(scene)
+
+
+def _find_block_size(d):
+    if not isinstance(d, dict):
+        return None
+    for v in d.values():
+        if isinstance(v, dict) and v.get("type") in {"path", "direct", "volpath", "volpathmis", "aov",
+                                                     "prb", "prbvolpath", "depth", "moment", "stokes"}:
+            bs = v.get("block_size")
+            if bs:
+                return int(bs)
+    return None
+
+
+def load_dict(d, **kwargs):
+    """``mi.load_dict(d)`` with the plugins registered; a scene or sensor gets its samplers bound."""
+    import mitsuba as mi
+    _ensure_registered()
+    obj = mi.load_dict(d, **kwargs)
+    if isinstance(obj, (mi.Scene, mi.Sensor)):
+        bind(obj, _find_block_size(d) if isinstance(obj, mi.Scene) else None)
+    return obj

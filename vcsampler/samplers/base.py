@@ -1,0 +1,321 @@
+"""The Mitsuba glue shared by the screen-space samplers: properties, film binding, per-lane state.
+
+:func:`screen_sampler_class` builds (once per Mitsuba variant, since ``mi.Sampler`` differs per
+variant) a ``mi.Sampler`` subclass that knows, for every lane, the pixel it renders and the index of
+its sample in that pixel (see :mod:`vcsampler.samplers.binding`).  Plugins derive from it and
+implement ``_configure(props)``, ``_seed_pixels(lx, ly)`` and ``_sample_1d()`` / ``_sample_2d()``,
+computing values with the array helpers of :class:`JitOps` / :class:`NumpyOps`, which let the same
+arithmetic run on Dr.Jit arrays (wavefront variants) and on 1-element numpy arrays (scalar variants).
+
+State kept in Dr.Jit arrays (so that symbolic loops carry it and a new seed or pass changes data, not
+the kernel): ``_dim`` (dimension counter), ``_key`` (hash of the ``seed`` property and the render
+seed), ``_rkey`` (``_key`` combined with the round, see below), ``_jbase`` and per lane ``_s`` (the
+sample index of the lane in its pixel is ``_jbase + _s``), ``_pixkey`` (a hash of the absolute pixel
+coordinates) plus what the plugin adds in ``_seed_pixels``.
+
+Rounds: the ``sample_count`` samples of a pixel form one stratified *round*.  Mitsuba's multi-pass
+renders step through the round (pass ``k`` holds samples ``k * spp_per_pass ...``), so a multi-pass
+render draws exactly the samples of the single-pass render; a caller that advances past
+``sample_count`` starts a new round with fresh hashes (new shifts and permutations).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import hashing
+from .binding import (FilmGrid, UnboundSamplerError, auto_block_size, decode_scalar_seed, film_grid,
+                      lane_layout)
+
+_CLASSES: dict[tuple[str, str], type] = {}
+
+#: a wavefront of one lane is Mitsuba resetting the sampler (``mi.render`` calls ``seed(0, 1)`` after
+#: rendering); it is served as pixel (0, 0) of the grid
+RESET_WAVEFRONT = 1
+
+
+class JitOps:
+    """Array helpers for Dr.Jit ``UInt32`` / ``Float`` values of the active wavefront variant."""
+
+    def __init__(self, mi, dr):
+        self.mi, self.dr = mi, dr
+
+    def u32(self, x):
+        return self.mi.UInt32(x)
+
+    def table(self, arr):
+        return self.mi.UInt32(np.ascontiguousarray(arr, dtype=np.uint32).ravel())
+
+    def gather(self, table, idx):
+        return self.dr.gather(self.mi.UInt32, table, idx)
+
+    def select(self, cond, a, b):
+        return self.dr.select(cond, a, b)
+
+    def permute(self, j, n, seed):
+        if n & (n - 1) == 0:
+            return hashing.permute_pow2(j, n, seed)
+        return self.mi.permute_kensler(j, n, seed)
+
+    def to_float(self, v):
+        return self.mi.Float(v >> 8) * (1.0 / 16777216.0)
+
+
+class NumpyOps:
+    """The same helpers on numpy ``uint32`` arrays (scalar variants, and numpy reference computations)."""
+
+    def __init__(self, mi=None):
+        self.mi = mi
+
+    def u32(self, x):
+        return hashing.u32(x)
+
+    def table(self, arr):
+        return np.ascontiguousarray(arr, dtype=np.uint32).ravel()
+
+    def gather(self, table, idx):
+        return table[np.asarray(idx, dtype=np.int64)]
+
+    def select(self, cond, a, b):
+        return np.where(cond, a, b).astype(np.uint32)
+
+    def permute(self, j, n, seed):
+        if n & (n - 1) == 0:
+            return hashing.permute_pow2(hashing.u32(j), n, hashing.u32(seed))
+        j, seed = np.broadcast_arrays(np.asarray(j, np.uint32), np.asarray(seed, np.uint32))
+        f = self.mi.permute_kensler
+        return np.array([f(int(a), n, int(b)) for a, b in zip(j.ravel(), seed.ravel())],
+                        dtype=np.uint32).reshape(j.shape)
+
+    def to_float(self, v):
+        return (np.asarray(v, np.uint32) >> 8).astype(np.float32) * np.float32(1.0 / 16777216.0)
+
+
+class Tables:
+    """Constant tables the kernels gather from, held outside the sampler's ``__dict__``: Dr.Jit
+    traverses a Python sampler's attributes as loop state, and constant tables need not be."""
+
+
+def mitsuba_thread_count(dr) -> int:
+    """Mitsuba's ``Thread::thread_count()``: the worker pool (``dr.thread_count()``) plus the calling thread."""
+    return max(1, int(dr.thread_count())) + 1
+
+
+def _int_prop(props, name, default, minimum=None):
+    if name not in props:
+        return default
+    v = props.get(name)
+    if isinstance(v, float) and v.is_integer():
+        v = int(v)
+    if not isinstance(v, int) or isinstance(v, bool) or (minimum is not None and v < minimum):
+        lim = f" >= {minimum}" if minimum is not None else ""
+        raise ValueError(f"property '{name}' must be an integer{lim}, got {v!r}")
+    return v
+
+
+def check_sample_count(spp) -> int:
+    if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or not 1 <= spp < 2 ** 31:
+        raise ValueError(f"sample_count must be an integer in [1, 2**31), got {spp!r}")
+    return int(spp)
+
+
+def screen_sampler_class(mi, dr):
+    """The shared base ``mi.Sampler`` subclass for the active variant (cached)."""
+    key = (mi.variant(), "base")
+    if key in _CLASSES:
+        return _CLASSES[key]
+
+    jit = dr.is_jit_v(mi.Float)
+
+    class ScreenSpaceSampler(mi.Sampler):
+        PLUGIN = "screen-space sampler"
+
+        def __init__(self, props=None):
+            props = mi.Properties() if props is None else props
+            super().__init__(props)
+            self._jit = jit
+            self._ops = JitOps(mi, dr) if jit else NumpyOps(mi)
+            self._spp = check_sample_count(_int_prop(props, "sample_count", 4))
+            self._base_seed = _int_prop(props, "seed", 0, minimum=0) & hashing.U32_MASK
+            w = _int_prop(props, "film_width", None, minimum=1)
+            h = _int_prop(props, "film_height", None, minimum=1)
+            if (w is None) != (h is None):
+                raise ValueError(f"{self.PLUGIN}: give both film_width and film_height, or neither")
+            self._grid = None if w is None else FilmGrid(w, h, _int_prop(props, "film_offset_x", 0),
+                                                         _int_prop(props, "film_offset_y", 0))
+            self._block_size = _int_prop(props, "block_size", 0, minimum=0)
+            self._tables = Tables()
+            self._configure(props)
+            self._seeded = False
+            self._passes = 0
+            self._spp_pp = 1
+
+        # ---- to override --------------------------------------------------------------------
+        def _configure(self, props):
+            pass
+
+        def _seed_pixels(self, lx, ly):
+            """Per-lane state from grid pixel coordinates ``lx, ly`` (UInt32 / uint32 arrays)."""
+
+        def _on_sample_count(self):
+            """Rebuild tables that depend on ``self._spp``."""
+
+        def _sample_1d(self):
+            raise NotImplementedError
+
+        def _sample_2d(self):
+            raise NotImplementedError
+
+        # ---- binding ------------------------------------------------------------------------
+        def bind_film(self, film_or_grid, block_size=None):
+            """Bind to a Mitsuba film (or a :class:`FilmGrid`); ``block_size``: the integrator's (scalar variants)."""
+            self._grid = film_or_grid if isinstance(film_or_grid, FilmGrid) else film_grid(film_or_grid)
+            if block_size is not None:
+                self._block_size = int(block_size)
+            self._seeded = False
+
+        @property
+        def film_grid(self):
+            return self._grid
+
+        # ---- Mitsuba interface ----------------------------------------------------------------
+        def set_sample_count(self, spp):
+            spp = check_sample_count(spp)
+            super().set_sample_count(spp)
+            if spp != self._spp:
+                self._spp = spp
+                self._on_sample_count()
+
+        def sample_count(self):
+            return self._spp
+
+        def seed(self, seed, wavefront_size=0xFFFFFFFF):
+            if self._grid is None:
+                raise UnboundSamplerError(
+                    f"{self.PLUGIN}: the sampler does not know the film it renders; load the scene with "
+                    f"vcsampler.load_file(...) / vcsampler.load_dict(...), call vcsampler.bind(scene) after "
+                    f"mi.load_file, or give the sampler film_width and film_height properties")
+            super().seed(seed, wavefront_size)
+            ops, grid = self._ops, self._grid
+            if self._jit:
+                ws = int(wavefront_size)
+                if ws == RESET_WAVEFRONT and grid.pixel_count > 1:
+                    spp_pp = 1
+                else:
+                    spp_pp = lane_layout(grid, ws, self._spp)
+                idx = dr.arange(mi.UInt32, ws)
+                if spp_pp & (spp_pp - 1) == 0:
+                    pix = idx >> (spp_pp.bit_length() - 1)
+                else:
+                    pix = idx // spp_pp
+                s = idx - pix * spp_pp
+                ly = pix // grid.width
+                lx = pix - ly * grid.width
+                seed_u = seed if isinstance(seed, mi.UInt32) else mi.UInt32(int(seed) & hashing.U32_MASK)
+                key = hashing.combine(hashing.mix32(mi.UInt32(self._base_seed)), seed_u)
+                dr.make_opaque(key)
+                self._key = key
+                self._s = s
+            else:
+                spp_pp = 1
+                block = self._block_size or auto_block_size(grid.width, grid.height, mitsuba_thread_count(dr))
+                pos = decode_scalar_seed(int(seed), grid, block)
+                lx_i, ly_i, render_seed = pos if pos is not None else (0, 0, 0)
+                lx, ly = ops.u32([lx_i]), ops.u32([ly_i])
+                # the seed value encodes pixel and render seed (see decode_scalar_seed): the key is the
+                # one a wavefront render with that seed uses, so both variants draw the same samples
+                self._key = ops.u32([hashing.combine_int(hashing.mix32_int(self._base_seed), render_seed)])
+                self._s = ops.u32([0])
+            self._spp_pp = spp_pp
+            ax = lx + ops.u32(grid.origin_x & hashing.U32_MASK)
+            ay = ly + ops.u32(grid.origin_y & hashing.U32_MASK)
+            self._pixkey = hashing.combine(hashing.mix32(ax), ay)
+            self._seed_pixels(lx, ly)
+            self._passes = 0
+            self._set_pass_state()
+            self._seeded = True
+
+        def _set_pass_state(self):
+            """``_jbase`` and ``_rkey`` from the Python-side pass count (called by seed / advance)."""
+            ops = self._ops
+            first = self._passes * self._spp_pp
+            rnd, jbase = divmod(first, self._spp)
+            if self._jit:
+                self._jbase = dr.opaque(mi.UInt32, jbase)
+                self._rkey = hashing.combine(self._key, dr.opaque(mi.UInt32, rnd))
+                self._dim = mi.UInt32(0)
+            else:
+                self._jbase = ops.u32([jbase])
+                self._rkey = hashing.combine(self._key, ops.u32([rnd]))
+                self._dim = ops.u32([0])
+
+        def advance(self):
+            # no super().advance(): from Python it dispatches back into this override (nanobind
+            # trampoline), which would advance twice; the base class only resets counters we do not use
+            self._check_seeded()
+            self._passes += 1
+            self._set_pass_state()
+
+        def _check_seeded(self):
+            if not self._seeded:
+                raise UnboundSamplerError(f"{self.PLUGIN}: seed() must be called before drawing samples")
+
+        def _next_dim(self):
+            d = self._dim
+            self._dim = d + 1  # never `+=` (in place: would change `d` too)
+            return d
+
+        def _sample_index(self):
+            return self._jbase + self._s
+
+        def next_1d(self, active=True):
+            self._check_seeded()
+            v = self._ops.to_float(self._sample_1d())
+            return v if self._jit else float(v[0])
+
+        def next_2d(self, active=True):
+            self._check_seeded()
+            vx, vy = self._sample_2d()
+            ops = self._ops
+            if self._jit:
+                return mi.Point2f(ops.to_float(vx), ops.to_float(vy))
+            return mi.Point2f(float(ops.to_float(vx)[0]), float(ops.to_float(vy)[0]))
+
+        def schedule_state(self):
+            if self._jit and self._seeded:
+                dr.schedule(self._dim, self._rkey, self._jbase, self._s, self._pixkey, *self._extra_state())
+
+        def _extra_state(self):
+            return ()
+
+        # ---- copies -------------------------------------------------------------------------
+        def _copy(self):
+            # A fresh Properties (Mitsuba may have moved the one the plugin was built from), then
+            # this sampler's attributes: Dr.Jit arrays and tables are never changed in place.
+            other = type(self).__new__(type(self))
+            p = mi.Properties()
+            p["sample_count"] = self._spp
+            p["seed"] = self._base_seed
+            mi.Sampler.__init__(other, p)
+            other.__dict__.update(self.__dict__)
+            other._tables = Tables()  # its own holder: set_sample_count on one must not change the other
+            other._tables.__dict__.update(self._tables.__dict__)
+            return other
+
+        def clone(self):
+            """A copy with the same state: it draws the same numbers as this sampler."""
+            return self._copy()
+
+        def fork(self):
+            """A copy with the same parameters and binding (Mitsuba re-seeds it before use)."""
+            return self._copy()
+
+        def to_string(self):
+            g = self._grid
+            bound = f"{g.width}x{g.height}+{g.origin_x}+{g.origin_y}" if g else "unbound"
+            return f"{type(self).__name__}[sample_count={self._spp}, seed={self._base_seed}, film={bound}]"
+
+        def __repr__(self):
+            return self.to_string()
+
+    _CLASSES[key] = ScreenSpaceSampler
+    return ScreenSpaceSampler

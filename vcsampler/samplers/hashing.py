@@ -1,0 +1,96 @@
+"""32-bit integer hashing for the samplers, written once for numpy and Dr.Jit.
+
+Every function here uses only ``^``, ``>>``, ``<<``, ``+`` and ``*`` on unsigned 32-bit integers, which
+wrap modulo 2**32 both for Dr.Jit ``UInt32`` arrays and for numpy ``uint32`` arrays, so the same code
+runs inside a Mitsuba kernel, in the scalar variants (1-element numpy arrays) and in numpy tests.
+
+:func:`mix32` is Chris Wellons' ``lowbias32`` finaliser (two xor-shift-multiply rounds found by his
+"hash prospector"; bias 0.17 against 0.21 for MurmurHash3's ``fmix32``).  It is a bijection of the
+32-bit integers with full avalanche, so consecutive inputs (dimension 0, 1, 2, ... or pass 0, 1, ...)
+give unrelated outputs -- unlike TEA with 4 rounds, whose outputs for consecutive indices stay
+correlated (Zafar et al. 2010 need 8+ rounds for good quality).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: odd constants (golden ratio and two large primes' low bits) used to separate hash inputs
+GOLDEN = 0x9E3779B9
+SALT_A = 0x85EBCA6B
+SALT_B = 0xC2B2AE35
+SALT_C = 0x27D4EB2F
+SALT_D = 0x165667B1
+SALT_E = 0xD3A2646C
+SALT_F = 0xFD7046C5
+
+U32_MASK = 0xFFFFFFFF
+
+
+def mix32(x):
+    """Wellons' lowbias32: ``x ^= x>>16; x *= 0x7feb352d; x ^= x>>15; x *= 0x846ca68b; x ^= x>>16``."""
+    x = x ^ (x >> 16)
+    x = x * 0x7FEB352D
+    x = x ^ (x >> 15)
+    x = x * 0x846CA68B
+    x = x ^ (x >> 16)
+    return x
+
+
+def combine(h, v):
+    """Hash of the pair ``(h, v)``: ``mix32(h ^ mix32(v + GOLDEN))`` (order matters)."""
+    return mix32(h ^ mix32(v + GOLDEN))
+
+
+def to_unit_float(h, float_type):
+    """The top 24 bits of ``h`` as a float in ``[0, 1 - 2**-24]`` (exactly representable in float32)."""
+    return float_type(h >> 8) * (1.0 / 16777216.0)
+
+
+# ---- pure-Python int versions (for keys computed once per render in Python) --------------------
+
+def mix32_int(x: int) -> int:
+    x &= U32_MASK
+    x ^= x >> 16
+    x = (x * 0x7FEB352D) & U32_MASK
+    x ^= x >> 15
+    x = (x * 0x846CA68B) & U32_MASK
+    x ^= x >> 16
+    return x
+
+
+def combine_int(h: int, v: int) -> int:
+    return mix32_int((h & U32_MASK) ^ mix32_int((v + GOLDEN) & U32_MASK))
+
+
+def u32(x) -> np.ndarray:
+    """A numpy ``uint32`` array from ints (negative ints wrap modulo 2**32)."""
+    return (np.asarray(x, dtype=np.int64) & U32_MASK).astype(np.uint32)
+
+
+def permute_pow2(i, n: int, p):
+    """A pseudo-random permutation of ``0..n-1`` for ``n`` a power of two, keyed by ``p``.
+
+    The hash of Kensler's ``permute`` ("Correlated Multi-Jittered Sampling", Pixar technical memo
+    13-01, 2013): xor-shifts restricted to the low ``log2 n`` bits and odd multiplications are
+    bijections of ``Z / n``, so no cycle walking is needed when ``n`` is a power of two.
+    """
+    w = n - 1
+    i = i ^ p
+    i = i * 0xE170893D
+    i = i ^ (p >> 16)
+    i = i ^ ((i & w) >> 4)
+    i = i ^ (p >> 8)
+    i = i * 0x0929EB3F
+    i = i ^ (p >> 23)
+    i = i ^ ((i & w) >> 1)
+    i = i * (1 | (p >> 27))
+    i = i * 0x6935FA69
+    i = i ^ ((i & w) >> 11)
+    i = i * 0x74DCB303
+    i = i ^ ((i & w) >> 2)
+    i = i * 0x9E501CC3
+    i = i ^ ((i & w) >> 2)
+    i = i * 0xC860A3DF
+    i = i & w
+    i = i ^ (i >> 5)
+    return (i + p) & w

@@ -1,0 +1,192 @@
+"""The ``zsobol`` Mitsuba sampler: Morton-ordered, Owen-scrambled Sobol (Ahmed and Wonka 2020).
+
+A port of the algorithm of pbrt-v4's ``ZSobolSampler`` (the default sampler of pbrt-v4; Pharr, Jakob
+and Humphreys 2023, Section 8.7.7), written from the paper "Screen-Space Blue-Noise Diffusion of
+Monte Carlo Sampling Error via Hierarchical Ordering of Pixels" (Ahmed and Wonka, SIGGRAPH Asia 2020)
+and the documented algorithm:
+
+* One Sobol sequence serves the whole image.  Sample ``j`` of pixel ``p`` (``n = 2**l`` samples per
+  pixel) has the Morton index ``m = (Morton(p) << l) | j``; pixels close in Z-order get consecutive
+  blocks of the sequence, whose points are well stratified together -> blue-noise error on screen.
+* ``m`` is read as base-4 digits from the top; each digit is mapped through one of the 24
+  permutations of ``{0, 1, 2, 3}``, chosen by a hash of the digits above it and of the dimension
+  (a random, hierarchy-preserving shuffle of the Z-order: Ahmed and Wonka's "random ordering").
+  With odd ``l`` the lowest digit is a single bit, flipped by a hash bit.
+* The resulting sample index picks the Sobol point (dimensions 0 and 1 of the Sobol sequence, i.e.
+  van der Corput and Sobol_2), scrambled per dimension by a hash-based Owen scramble (Laine and
+  Karras 2011, with Vegdahl's constants, as pbrt-v4's ``FastOwenScrambler``).
+
+Dimensions: a 1D request consumes one dimension, a 2D request two (as pbrt does), and every request
+re-derives the shuffled index with its own dimension, so the dimensions are decorrelated.
+``sample_count`` is rounded up to a power of two (as in pbrt-v4); the Morton index must fit in 32
+bits: ``2 * log2(resolution) + log2(spp) <= 32`` (e.g. 2048^2 pixels with 1024 spp).
+
+Hashes are this package's lowbias32 (:mod:`vcsampler.samplers.hashing`), so the bits differ from
+pbrt-v4's, not the distribution.  Properties: ``sample_count`` (4), ``seed`` (0) and the film binding
+(:mod:`vcsampler.samplers.binding`).
+"""
+from __future__ import annotations
+
+from itertools import permutations
+
+import numpy as np
+
+from . import hashing
+from .base import screen_sampler_class
+
+#: the 24 permutations of (0, 1, 2, 3), flattened: entry 4 p + d is permutation p applied to digit d
+DIGIT_PERMUTATIONS = np.array(list(permutations(range(4))), dtype=np.uint32).ravel()
+
+#: pbrt-v4's dimension multiplier in the digit hash (0101... bit pattern)
+DIM_MULT = 0x55555555
+
+
+def round_up_pow2(n: int) -> int:
+    return 1 << max(0, int(n - 1).bit_length())
+
+
+def part1by1(x):
+    """Spread the low 16 bits of ``x`` to the even bit positions."""
+    x = x & 0x0000FFFF
+    x = (x | (x << 8)) & 0x00FF00FF
+    x = (x | (x << 4)) & 0x0F0F0F0F
+    x = (x | (x << 2)) & 0x33333333
+    x = (x | (x << 1)) & 0x55555555
+    return x
+
+
+def morton2(x, y):
+    """Morton (Z-order) code: x in the even bits, y in the odd bits."""
+    return part1by1(x) | (part1by1(y) << 1)
+
+
+def brev32(x):
+    """Reverse the 32 bits of ``x`` (generic shifts and masks)."""
+    x = ((x >> 1) & 0x55555555) | ((x & 0x55555555) << 1)
+    x = ((x >> 2) & 0x33333333) | ((x & 0x33333333) << 2)
+    x = ((x >> 4) & 0x0F0F0F0F) | ((x & 0x0F0F0F0F) << 4)
+    x = ((x >> 8) & 0x00FF00FF) | ((x & 0x00FF00FF) << 8)
+    return (x >> 16) | (x << 16)
+
+
+def owen_scramble(v, seed, brev=brev32):
+    """Hash-based Owen scramble of the fixed-point value ``v`` (Laine-Karras style, Vegdahl's constants).
+
+    Works on the bit-reversed value so that each output bit depends only on the bits above it.
+    """
+    v = brev(v)
+    v = v ^ (v * 0x3D20ADEA)
+    v = v + seed
+    v = v * ((seed >> 16) | 1)
+    v = v ^ (v * 0x05526C56)
+    v = v ^ (v * 0x53A22864)
+    return brev(v)
+
+
+def sobol_dim1(a, nbits: int):
+    """Second Sobol dimension (Pascal matrix mod 2) of index ``a`` using its low ``nbits`` bits."""
+    out = a & 0  # zero of the right type and width
+    v = 1 << 31
+    for i in range(nbits):
+        out = out ^ (((a >> i) & 1) * v)
+        v = v ^ (v >> 1)
+    return out
+
+
+class ZSobolLayout:
+    """Sizes of the Morton index: resolution (power of 2), log2 spp, base-4 digit count."""
+
+    def __init__(self, width: int, height: int, spp: int):
+        if spp & (spp - 1):
+            raise ValueError(f"zsobol: sample_count must be a power of two here, got {spp}")
+        self.res = round_up_pow2(max(width, height))
+        self.log2_res = self.res.bit_length() - 1
+        self.log2_spp = spp.bit_length() - 1
+        self.odd = self.log2_spp & 1
+        self.digits = self.log2_res + (self.log2_spp + 1) // 2
+        self.nbits = 2 * self.log2_res + self.log2_spp
+        if self.nbits > 32:
+            raise ValueError(f"zsobol: a {width}x{height} pixel grid at {spp} spp needs a {self.nbits}-bit "
+                             f"Morton index; at most 32 bits are supported (2*log2(resolution) + log2(spp) <= 32)")
+
+
+def shuffled_index(ops, perms, layout: ZSobolLayout, m, dim):
+    """Ahmed and Wonka's randomly ordered Morton index: each base-4 digit permuted by a hash of the
+    digits above it and of the dimension; odd ``log2 spp``: the last bit flipped by a hash bit."""
+    dmul = dim * DIM_MULT
+    idx = m & 0
+    for i in range(layout.digits - 1, layout.odd - 1, -1):
+        shift = 2 * i - layout.odd
+        digit = (m >> shift) & 3
+        higher = (m >> (shift + 2)) if shift + 2 < 32 else (m & 0)
+        p = (hashing.mix32(higher ^ dmul) >> 24) % 24
+        idx = idx | (ops.gather(perms, p * 4 + digit) << shift)
+    if layout.odd:
+        idx = idx | ((m & 1) ^ (hashing.mix32((m >> 1) ^ dmul) & 1))
+    return idx
+
+
+def value_1d(ops, perms, layout, rkey, dim, m):
+    idx = shuffled_index(ops, perms, layout, m, dim)
+    seed = hashing.combine(rkey, dim)
+    return owen_scramble(ops.brev(idx), seed, ops.brev)
+
+
+def value_2d(ops, perms, layout, rkey, dim, m):
+    idx = shuffled_index(ops, perms, layout, m, dim)
+    s0 = hashing.combine(rkey, dim)
+    s1 = hashing.mix32(s0 ^ hashing.SALT_D)
+    x = owen_scramble(ops.brev(idx), s0, ops.brev)
+    y = owen_scramble(sobol_dim1(idx, layout.nbits), s1, ops.brev)
+    return x, y
+
+
+def zsobol_class(mi, dr):
+    from .base import _CLASSES
+    key = (mi.variant(), "zsobol")
+    if key in _CLASSES:
+        return _CLASSES[key]
+    Base = screen_sampler_class(mi, dr)
+
+    class ZSobolSampler(Base):
+        """Mitsuba sampler ``zsobol`` (see the module docstring)."""
+        PLUGIN = "zsobol"
+
+        def _configure(self, props):
+            self._ops.brev = dr.brev if self._jit else brev32
+            self._tables.perms = self._ops.table(DIGIT_PERMUTATIONS)
+            rounded = round_up_pow2(self._spp)
+            if rounded != self._spp:
+                mi.Log(mi.LogLevel.Warn, f"zsobol: sample_count {self._spp} rounded up to {rounded} "
+                                         f"(a power of two is needed)")
+                self._spp = rounded
+                mi.Sampler.set_sample_count(self, rounded)
+
+        def set_sample_count(self, spp):
+            Base.set_sample_count(self, round_up_pow2(spp) if isinstance(spp, int) and spp > 0 else spp)
+
+        def _seed_pixels(self, lx, ly):
+            g = self._grid
+            # pixel coordinates made non-negative (sample_border puts the first column at -border)
+            bx, by = g.origin_x - min(0, g.origin_x), g.origin_y - min(0, g.origin_y)
+            self._layout = ZSobolLayout(g.width + bx, g.height + by, self._spp)
+            self._morton = morton2(lx + bx, ly + by)
+
+        def _extra_state(self):
+            return (self._morton,)
+
+        def _global_index(self):
+            return (self._morton << self._layout.log2_spp) | self._sample_index()
+
+        def _sample_1d(self):
+            d = self._dim
+            self._dim = d + 1
+            return value_1d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index())
+
+        def _sample_2d(self):
+            d = self._dim
+            self._dim = d + 2
+            return value_2d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index())
+
+    _CLASSES[key] = ZSobolSampler
+    return ZSobolSampler
