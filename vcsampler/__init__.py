@@ -5,7 +5,8 @@ Public API (lazily imported, so ``import vcsampler`` stays cheap):
 * rank masks -- :func:`void_and_cluster`, :class:`RankMask`, :func:`cached_mask`, :func:`load_mask`,
   :func:`save_mask`, :func:`thresholds` (``vcsampler.mask``)
 * point sets and their analysis -- ``vcsampler.pointsets``, ``vcsampler.analysis``
-* Mitsuba plugins ``vcsampler`` and ``bestcandidate`` -- ``vcsampler.samplers``
+* Mitsuba plugins ``vcsampler``, ``bestcandidate`` and ``zsobol`` -- ``vcsampler.samplers``
+* environment lighting -- :func:`env_lights` (``vcsampler.envlight``, maps in ``vcsampler.envmap``)
 * the Mitsuba variant that cannot crash on an old libLLVM -- :func:`variant`
 
 Importing the package registers the sampler plugins with Mitsuba when a Mitsuba variant is already
