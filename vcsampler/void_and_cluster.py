@@ -97,11 +97,7 @@ def _axis(size, sigma, radius):
     The box spans the signed offsets -w..w, w = floor(radius), as the cyclic range of residues
     ``start, start + 1, ...`` of length ``length`` (every residue once when 2 w + 1 >= size).
     """
-    inv = 1.0 / (2.0 * sigma * sigma)
-    g = np.empty(size, np.float64)
-    for r in range(size):
-        sv = r if r <= size // 2 else r - size
-        g[r] = math.exp(-sv * sv * inv)
+    g = _axis_filter(size, sigma)
     w = int(math.floor(radius))
     if 2 * w + 1 >= size:
         start, length = 0, size
@@ -145,17 +141,25 @@ def _box(m, n, sigma, radius):
 
 
 @numba.njit(cache=True)
-def _kernel_table(m, n, sigma, shift):
-    """K[ry * n + rx] = exp(shift - d^2 / (2 sigma^2)) for every residue, capped at 1e300."""
+def _axis_filter(size, sigma):
     inv = 1.0 / (2.0 * sigma * sigma)
-    k = np.empty(m * n, np.float64)
-    for ry in range(m):
-        sy = ry if ry <= m // 2 else ry - m
-        for rx in range(n):
-            sx = rx if rx <= n // 2 else rx - n
-            e = shift - (sy * sy + sx * sx) * inv
-            k[ry * n + rx] = math.exp(e) if e < 690.0 else 1e300
-    return k
+    g = np.empty(size, np.float64)
+    for r in range(size):
+        sv = r if r <= size // 2 else r - size
+        g[r] = math.exp(-sv * sv * inv)
+    return g
+
+
+@numba.njit(cache=True, inline="always")
+def _kval(ry, rx, m, n, gy, gx, shift, inv):
+    """Filter value of residue offset (ry, rx), scaled by exp(shift): ``gy[ry] * gx[rx]`` unshifted
+    (two cache-resident 1D tables), a direct ``exp`` (capped at 1e300) once rescaled."""
+    if shift == 0.0:
+        return gy[ry] * gx[rx]
+    sy = ry if ry <= m // 2 else ry - m
+    sx = rx if rx <= n // 2 else rx - n
+    v = shift - (sy * sy + sx * sx) * inv
+    return math.exp(v) if v < 690.0 else 1e300
 
 
 # ----------------------------------------------------------------------------------------------
@@ -509,7 +513,7 @@ def _dense_add(state, e, m, n, box, tiles_x, tiles_y, leaves, kv, ki, dirty, tre
 # sparse regime: exact energies among the minority points
 
 @numba.njit(cache=True)
-def _point_energy(i, ys, xs, alive, live, row_start, ktab, m, n):
+def _point_energy(i, ys, xs, alive, live, row_start, gy, gx, shift, inv, m, n):
     """Exact energy of point i from the other live points (``live`` of them in all).
 
     Rows are visited by toroidal row offset 0, +1, -1, +2, -2, ... and each row's points cyclically
@@ -543,7 +547,6 @@ def _point_energy(i, ys, xs, alive, live, row_start, ktab, m, n):
                 else:
                     hi = mid
             j = lo
-            base = dr * n
             for _ in range(cnt):
                 if j >= b:
                     j -= cnt
@@ -551,10 +554,10 @@ def _point_energy(i, ys, xs, alive, live, row_start, ktab, m, n):
                     dx = xs[j] - xi
                     if dx < 0:
                         dx += n
-                    s += ktab[base + dx]
+                    s += _kval(dr, dx, m, n, gy, gx, shift, inv)
                 j += 1
         nxt = (k + 2) >> 1  # |row offset| of every row still to visit is >= nxt
-        if nxt <= m // 2 and live * ktab[nxt * n] < s * 2.0 ** -54:
+        if nxt <= m // 2 and live * _kval(nxt, 0, m, n, gy, gx, shift, inv) < s * 2.0 ** -54:
             break
     return s
 
@@ -610,10 +613,11 @@ def _sparse_rank(cells, m, n, sigma, ranks, rank_start, rank_step):
     alive = np.ones(cnt, np.bool_)
     inv = 1.0 / (2.0 * sigma * sigma)
     shift = 0.0
-    ktab = _kernel_table(m, n, sigma, shift)
+    gy = _axis_filter(m, sigma)
+    gx = _axis_filter(n, sigma)
     e = np.empty(cnt, np.float64)
     for i in range(cnt):
-        e[i] = _point_energy(i, ys, xs, alive, cnt, row_start, ktab, m, n)
+        e[i] = _point_energy(i, ys, xs, alive, cnt, row_start, gy, gx, shift, inv, m, n)
     e0 = e.copy()
     fresh = e.copy()  # each energy's value when last summed afresh: the scale of its rounding error
     best = -1
@@ -621,36 +625,44 @@ def _sparse_rank(cells, m, n, sigma, ranks, rank_start, rank_step):
         if _better_sparse(e, e0, cells, i, best):
             best = i
     recompute = np.empty(cnt, np.int64)
+    act = np.arange(cnt)  # compact list of the live points, and each point's place in it
+    pos = np.arange(cnt)
+    nact = cnt
     lost = 2.0 ** -20
     for step in range(cnt):
         if cnt - step >= 2 and e[best] < 1e-200:
             # rescale so the closest remaining pair has filter value 1 (nothing is closer)
             shift = _min_sq_distance(ys, xs, alive, m, n) * inv
-            ktab = _kernel_table(m, n, sigma, shift)
             best = -1
             for j in range(cnt):
                 if alive[j]:
-                    e[j] = _point_energy(j, ys, xs, alive, cnt - step, row_start, ktab, m, n)
+                    e[j] = _point_energy(j, ys, xs, alive, cnt - step, row_start, gy, gx, shift, inv, m, n)
                     fresh[j] = e[j]
                     if _better_sparse(e, e0, cells, j, best):
                         best = j
         i = best
         ranks[cells[i]] = rank_start + step * rank_step
         alive[i] = False
+        # drop i from the compact list of live points (the scan order below does not affect any
+        # result: the best point is the maximum of a total order, recomputes are independent)
+        q = pos[i]
+        last = act[nact - 1]
+        act[q] = last
+        pos[last] = q
+        nact -= 1
         yi = ys[i]
         xi = xs[i]
         best = -1
         nrec = 0
-        for j in range(cnt):
-            if not alive[j]:
-                continue
+        for q in range(nact):
+            j = act[q]
             dy = ys[j] - yi
             if dy < 0:
                 dy += m
             dx = xs[j] - xi
             if dx < 0:
                 dx += n
-            new = e[j] - ktab[dy * n + dx]
+            new = e[j] - _kval(dy, dx, m, n, gy, gx, shift, inv)
             e[j] = new
             if new < fresh[j] * lost:
                 recompute[nrec] = j
@@ -659,7 +671,7 @@ def _sparse_rank(cells, m, n, sigma, ranks, rank_start, rank_step):
                 best = j
         for q in range(nrec):
             j = recompute[q]
-            e[j] = _point_energy(j, ys, xs, alive, cnt - step, row_start, ktab, m, n)
+            e[j] = _point_energy(j, ys, xs, alive, cnt - step, row_start, gy, gx, shift, inv, m, n)
             fresh[j] = e[j]
             if _better_sparse(e, e0, cells, j, best):
                 best = j
