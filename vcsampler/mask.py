@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 #: bump when the generator's output for given parameters changes (invalidates cached masks)
-ALGORITHM_VERSION = 1
+ALGORITHM_VERSION = 2
 
 
 class MaskFileError(ValueError):

@@ -113,9 +113,10 @@ def _axis(size, sigma, radius):
 def _box(m, n, sigma, radius):
     """The dense-regime filter: a (2w+1)^2 box of separable weights gy[ry] * gx[rx], self weight 0.
 
-    Returns (gy, gx, ystart, ylen, xstart, xlen, inrow, incol, w2, fy, fx, fk): ``w2[i, j]`` is the
-    weight of the residue (ystart + i, xstart + j); ``fy, fx, fk`` list the same cells (self excluded)
-    one by one in raster order of the box.
+    Returns (gy, gx, ystart, ylen, xstart, xlen, inrow, incol, w2, fy, fx, fk, trows, tcols):
+    ``w2[i, j]`` is the weight of the residue (ystart + i, xstart + j); ``fy, fx, fk`` list the same
+    cells (self excluded) one by one in raster order of the box; ``trows[y]`` (``tcols[x]``) lists the
+    tile rows (columns) the box meets when centred on row y (column x), -1 padded.
     """
     gy, ystart, ylen, inrow = _axis(m, sigma, radius)
     gx, xstart, xlen, incol = _axis(n, sigma, radius)
@@ -137,7 +138,9 @@ def _box(m, n, sigma, radius):
             fx[q] = rx
             fk[q] = w2[i, j]
             q += 1
-    return gy, gx, ystart, ylen, xstart, xlen, inrow, incol, w2, fy, fx, fk
+    trows = _tiles_met_table(m, ystart, ylen)
+    tcols = _tiles_met_table(n, xstart, xlen)
+    return gy, gx, ystart, ylen, xstart, xlen, inrow, incol, w2, fy, fx, fk, trows, tcols
 
 
 @numba.njit(cache=True)
@@ -393,6 +396,23 @@ def _scatter_box(p, sign, e, m, n, box):
     y = py + ystart
     while y >= m:
         y -= m
+    if xlen < 64:  # narrow box: plain loops beat slice set-up
+        for i in range(ylen):
+            base = y * n + x0
+            if sign > 0:
+                for j in range(first):
+                    e[base + j] += w2[i, j]
+                for j in range(first, xlen):
+                    e[base + j - n] += w2[i, j]
+            else:
+                for j in range(first):
+                    e[base + j] -= w2[i, j]
+                for j in range(first, xlen):
+                    e[base + j - n] -= w2[i, j]
+            y += 1
+            if y >= m:
+                y -= m
+        return
     for i in range(ylen):
         row = y * n
         seg = e[row + x0: row + x0 + first]
@@ -412,33 +432,41 @@ def _scatter_box(p, sign, e, m, n, box):
 
 
 @numba.njit(cache=True)
-def _tiles_met(start, length, size, ntile_axis):
-    """Distinct tile indices (along one axis) met by the cyclic cell range [start, start + length)."""
-    out = np.empty(ntile_axis, np.int64)
-    seen = np.zeros(ntile_axis, np.bool_)
-    cnt = 0
-    for k in range(min(length, size)):
-        c = start + k
-        if c >= size:
-            c -= size
-        t = c // TILE
-        if not seen[t]:
-            seen[t] = True
-            out[cnt] = t
-            cnt += 1
-    return out[:cnt]
+def _tiles_met_table(size, start, length):
+    """For every centre c, the distinct tiles (along one axis) met by the cyclic cell range
+    [c + start, c + start + length): row c of the result, padded with -1."""
+    ntile = -(-size // TILE)
+    width = min(ntile, length // TILE + 2)
+    out = np.full((size, width), -1, np.int64)
+    seen = np.zeros(ntile, np.int64) - 1
+    for c in range(size):
+        cnt = 0
+        for k in range(min(length, size)):
+            v = (c + start + k) % size
+            t = v // TILE
+            if seen[t] != c:
+                seen[t] = c
+                out[c, cnt] = t
+                cnt += 1
+    return out
 
 
 @numba.njit(cache=True)
 def _mark_box(p, m, n, box, tiles_x, tiles_y, ki, dirty):
     """Mark dirty every tile whose best cell lies in the box around p (its energy just changed)."""
-    ystart, ylen, xstart, xlen, inrow, incol = box[2], box[3], box[4], box[5], box[6], box[7]
+    inrow, incol, trows, tcols = box[6], box[7], box[12], box[13]
     py = p // n
     px = p - py * n
-    trows = _tiles_met((py + ystart) % m, ylen, m, tiles_y)
-    tcols = _tiles_met((px + xstart) % n, xlen, n, tiles_x)
-    for ty in trows:
-        for tx in tcols:
+    rows = trows[py]
+    cols = tcols[px]
+    for a in range(rows.shape[0]):
+        ty = rows[a]
+        if ty < 0:
+            break
+        for b in range(cols.shape[0]):
+            tx = cols[b]
+            if tx < 0:
+                break
             t = ty * tiles_x + tx
             c = ki[t]
             if c == _EMPTY:
