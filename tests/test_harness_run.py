@@ -1,0 +1,167 @@
+"""The evaluation harness end to end on tiny films: scenes, references, runner cache, report, CLI."""
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from vcsampler.harness import entries, references, report, runner, scenes
+
+
+@pytest.fixture(scope="module")
+def assets(tmp_path_factory):
+    return tmp_path_factory.mktemp("assets")
+
+
+@pytest.mark.parametrize("name", scenes.SCENES)
+def test_scene_renders(mi_variant, assets, name):
+    import mitsuba as mi
+    d = scenes.scene_dict(name, 16, entries.sampler_dict("independent", 4), assets)
+    sc = entries.load_scene(d)
+    img = np.array(mi.render(sc, spp=4, seed=0))
+    assert img.shape == (16, 16, 3)
+    assert np.all(np.isfinite(img)) and img.mean() > 0.01
+
+
+def test_dof_motion_uses_time(mi_variant, assets):
+    """The moving texture depends on the shutter time: a closed shutter renders a different mean."""
+    import mitsuba as mi
+    d = scenes.scene_dict("dof_motion", 16, entries.sampler_dict("independent", 64), assets)
+    sc = entries.load_scene(d)
+    d2 = dict(d)
+    d2["sensor"] = dict(d["sensor"], shutter_open=0.5, shutter_close=0.5)
+    sc2 = entries.load_scene(d2)
+    a = np.array(mi.render(sc, spp=64, seed=0))
+    b = np.array(mi.render(sc2, spp=64, seed=0))
+    # same seed and sampler; only the time differs: the stripes move, so many pixels change a lot
+    assert np.mean(np.abs(a - b) > 0.05) > 0.05
+
+
+def test_scene_argument_checks(mi_variant, assets):
+    with pytest.raises(ValueError, match="scene must be one of"):
+        scenes.scene_dict("teapot", 16, {"type": "independent"}, assets)
+    with pytest.raises(ValueError, match="size"):
+        scenes.scene_dict("cornell", 4, {"type": "independent"}, assets)
+    with pytest.raises(ValueError, match="sampler"):
+        scenes.scene_dict("cornell", 16, {"sample_count": 4}, assets)
+
+
+def test_code_tag_keys_the_cache(mi_variant):
+    import mitsuba as mi
+    assert entries.code_tag("independent") == f"mi{mi.__version__}"
+    peer = entries.code_tag("vcsampler:pattern=mask")
+    assert peer.startswith(f"mi{mi.__version__}-") and len(peer.split("-")[-1]) == 10
+    assert entries.code_tag("zsobol") == peer  # one hash of the plugin sources for all project plugins
+
+
+def test_used_counts_follow_the_sampler(mi_variant):
+    assert runner.used_counts("stratified", [1, 2, 4, 8]) == {1: [1], 4: [2, 4], 9: [8]}
+    assert runner.used_counts("ldsampler", [2, 4, 8]) == {4: [2, 4], 16: [8]}
+    assert runner.used_counts("independent", [3]) == {3: [3]}
+
+
+def _cfg(tmp_path, jobs=1, seeds=2, samplers=("independent", "stratified")):
+    return runner.EvalConfig(scenes=("soft_shadow", "envmap"), samplers=samplers, spp=(1, 2, 4),
+                             seeds=seeds, size=16, ref_spp=64, out=str(tmp_path / "out"),
+                             cache=str(tmp_path / "cache"), jobs=jobs, progress=False)
+
+
+def test_run_resume_report(mi_variant, tmp_path):
+    cfg = _cfg(tmp_path)
+    data = runner.run(cfg)
+    # independent: 1, 2, 4; stratified: 1 and 4 (2 rounds up to 4): 5 counts x 2 scenes x 2 seeds
+    assert data["rendered"] == 20 and len(data["records"]) == 20
+    strat4 = [r for r in data["records"] if r["sampler"] == "stratified" and r["spp"] == 4]
+    assert strat4 and all(r["spp_requested"] == [2, 4] for r in strat4)
+    for scene in cfg.scenes:
+        _, meta = data["references"][scene]
+        assert meta["spp"] == 64 and 0 < meta["mse_estimate"]
+        smallest = min(r["mse"] for r in data["records"] if r["scene"] == scene)
+        assert meta["mse_estimate"] < smallest  # the reference is better than any render
+    # a second run renders nothing and gives the same numbers
+    again = runner.run(cfg)
+    assert again["rendered"] == 0
+    key = lambda r: (r["scene"], r["sampler"], r["spp"], r["seed"])
+    assert sorted((key(r), r["mse"]) for r in again["records"]) == sorted((key(r), r["mse"]) for r in data["records"])
+    # one more seed renders only the new seed
+    more = runner.run(runner.EvalConfig(**{**cfg.__dict__, "seeds": 3}))
+    assert more["rendered"] == 10
+    path = report.write_report(more, cfg.out)
+    text = path.read_text()
+    assert "## Verdict" in text and "## References" in text and "cannot be checked" in text
+    for scene in cfg.scenes:
+        for stem in ("convergence", "spectrum", "crops"):
+            png = tmp_path / "out" / f"{stem}_{scene}.png"
+            assert png.exists() and png.read_bytes()[:4] == b"\x89PNG"
+    rows = list(csv.DictReader(open(tmp_path / "out" / "measurements.csv")))
+    assert len(rows) == 30 and {"mse", "mse_blur1", "gain_blur1", "lowfreq", "time_s"} <= set(rows[0])
+
+
+def test_render_is_deterministic_across_processes(mi_variant, tmp_path):
+    """Two spawned workers give the same measurements as the single-process run of the same seeds."""
+    a = runner.run(_cfg(tmp_path / "a", samplers=("stratified",), seeds=1))
+    b = runner.run(_cfg(tmp_path / "b", jobs=2, samplers=("stratified",), seeds=1))
+    key = lambda r: (r["scene"], r["sampler"], r["spp"], r["seed"])
+    ma = {key(r): r["mse"] for r in a["records"]}
+    mb = {key(r): r["mse"] for r in b["records"]}
+    assert ma.keys() == mb.keys()
+    for k in ma:  # up to float accumulation order
+        assert mb[k] == pytest.approx(ma[k], rel=1e-4)
+
+
+def test_verdict_and_targets_logic():
+    """Synthetic summary: 'vcsampler' wins the blurred MSE at low spp, loses to ldsampler in MSE."""
+    summ = {}
+    cfg = {"scenes": ["s"], "spp": [1, 4, 16, 64, 256]}
+
+    def put(sampler, spp, mse, blur):
+        summ[("s", sampler, spp)] = {m: (mse, 0.0) for m in report.METRICS} | {"mse_blur1": (blur, 0.0)}
+
+    for n in (1, 4, 16, 64, 256):
+        put("independent", n, 1.0 / n, 0.2 / n)
+        put("vcsampler", n, 0.5 / n ** 1.2, 0.01 / n)
+        put("zsobol", n, 0.4 / n ** 1.3, 0.02 / n)
+    for n in (1, 4, 16, 64, 256):
+        put("ldsampler", n, 0.3 / n ** 1.4, 0.05 / n)
+    put("stratified", 1, 1.0, 0.2)
+    put("stratified", 9, 0.5 / 9, 0.1 / 9)   # 4 is not rendered: interpolated between 1 and 9
+    v = {(r["metric"]): r for r in report.verdict(summ, cfg, ["independent", "vcsampler", "zsobol",
+                                                               "ldsampler", "stratified"])}
+    assert v["mse_blur1"]["low"]["best"] == "vcsampler"
+    assert v["mse"]["high"]["best"] == "ldsampler"
+    val, exact = report.value_at(summ, "s", "stratified", "mse", 4)
+    assert not exact and val == pytest.approx(math.exp(math.log(1.0) + math.log(4) / math.log(9)
+                                                       * (math.log(0.5 / 9) - math.log(1.0))))
+    t = report.targets(summ, cfg, ["independent", "vcsampler", "zsobol", "ldsampler", "stratified"])
+    t1 = [r for r in t if r["target"] == "T1"]
+    t2 = [r for r in t if r["target"] == "T2"]
+    assert [r["spp"] for r in t1] == [1, 4, 16] and all(r["met"] for r in t1)
+    assert [r["spp"] for r in t2] == [4, 16, 64, 256]
+    # ldsampler's MSE falls faster: at 256 spp vcsampler is far more than 15 % above it
+    assert not t2[-1]["met"] and t2[-1]["vs_ldsampler"] > 1.15
+    rank = {r["sampler"]: r for r in report.ranking(summ, cfg, ["independent", "vcsampler", "stratified"])}
+    assert rank["independent"]["blur_low"] == pytest.approx(1.0)
+    # vcsampler's blurred MSE is 0.05 x independent's at every count; all are ranked on the points
+    # common to all: stratified (rendered 1 and 9) has no value at 16, so only spp 1 and 4 count
+    assert rank["vcsampler"]["blur_low"] == pytest.approx(0.05) and rank["vcsampler"]["blur_low_n"] == 2
+    assert rank["stratified"]["blur_low_n"] == 2 and rank["independent"]["blur_low_n"] == 2
+
+
+def test_cli_bad_input(mi_variant, tmp_path, capsys):
+    from vcsampler.cli import main
+    assert main(["eval", "-o", str(tmp_path), "--spp", "1,x", "--samplers", "independent"]) == 2
+    assert main(["eval", "-o", str(tmp_path), "--samplers", "nosuchsampler"]) == 2
+    assert main(["eval", "-o", str(tmp_path), "--scenes", "teapot", "--samplers", "independent"]) == 2
+    assert main(["eval", "-o", str(tmp_path), "--samplers", "independent", "--seeds", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "--spp" in err and "nosuchsampler" in err and "scene must be one of" in err and "seeds" in err
+    assert not (tmp_path / "report.md").exists()
+
+
+def test_reference_cache_roundtrip(mi_variant, tmp_path):
+    img, meta = references.cached_reference(tmp_path, "soft_shadow", 16, 32, batches=2)
+    path = references.reference_path(tmp_path, "soft_shadow", 16, 32)
+    assert path.exists()
+    img2, meta2 = references.cached_reference(tmp_path, "soft_shadow", 16, 32, batches=2)
+    assert np.array_equal(img, img2) and meta == meta2
+    assert meta["spp_per_batch"] == 16 and meta["batches"] == 2

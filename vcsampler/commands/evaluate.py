@@ -1,0 +1,120 @@
+"""``vcsampler eval``: render the test scenes with every sampler and write the evaluation report."""
+from __future__ import annotations
+
+HELP = "evaluate the samplers on the test scenes: convergence, blurred error, error spectra -> report"
+DESCRIPTION = (
+    "Render the harness's test scenes with every sampler at a ladder of sample counts and seeds, "
+    "against cached converged references, and write DIR/report.md (with PNG plots), "
+    "DIR/measurements.csv (every render) and DIR/summary.csv. Renders are cached (DIR/cache by "
+    "default): a re-run resumes. --quick: 64x64 films, spp 1/4/16/64, 8 seeds, 4096-spp references "
+    "(a few minutes on 2 cores). Default (full): 128x128, spp 1..256, 8 seeds, 16384-spp references.")
+
+
+def _int_list(text: str) -> list[int]:
+    try:
+        vals = [int(t) for t in text.replace(",", " ").split()]
+    except ValueError:
+        raise ValueError(f"--spp must be a comma-separated list of integers, got {text!r}") from None
+    if not vals:
+        raise ValueError("--spp must name at least one sample count")
+    return vals
+
+
+def _names(text: str) -> list[str]:
+    # entries may carry options with commas ("vcsampler:pattern=mask,mask_size=64"): split on spaces
+    # and on commas that start a new entry (a token without '=')
+    out: list[str] = []
+    for tok in text.split():
+        for part in tok.split(","):
+            if not part:
+                continue
+            if "=" in part and ":" not in part and out and ":" in out[-1]:
+                out[-1] += "," + part
+            else:
+                out.append(part)
+    return out
+
+
+def add_arguments(p) -> None:
+    # "%(default).0s" prints nothing: it keeps argparse from appending "(default: None)"
+    p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder of the report%(default).0s")
+    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: all four)%(default).0s")
+    p.add_argument("--samplers", default=None,
+                   help="comma-separated sampler entries, 'name' or 'name:key=value' (default: every "
+                        "available sampler, vcsampler once per base-set pattern)%(default).0s")
+    p.add_argument("--spp", default=None,
+                   help="comma-separated requested sample counts (default: 1,2,4,...,256; quick: 1,4,16,64)%(default).0s")
+    p.add_argument("--seeds", type=int, default=None, help="number of seeds 0..K-1 (default: 8)%(default).0s")
+    p.add_argument("--size", type=int, default=None,
+                   help="film width and height in pixels (default: 128; quick: 64)%(default).0s")
+    p.add_argument("--ref-spp", type=int, default=None,
+                   help="reference samples per pixel (default: 16384; quick: 4096)%(default).0s")
+    p.add_argument("--jobs", type=int, default=None,
+                   help="parallel worker processes (default: CPU count, at most 4)%(default).0s")
+    p.add_argument("--cache", default=None, help="render/reference cache folder (default: DIR/cache)%(default).0s")
+    p.add_argument("--quick", action="store_true", help="the small, fast evaluation (a few minutes)%(default).0s")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar%(default).0s")
+
+
+def config_from_args(args):
+    """The :class:`~vcsampler.harness.runner.EvalConfig` of the parsed arguments."""
+    import os
+    from pathlib import Path
+
+    from ..harness import entries, runner, scenes
+    base = runner.QUICK if args.quick else runner.FULL
+    sc = tuple(_names(args.scenes)) if args.scenes else scenes.SCENES
+    for s in sc:
+        scenes.check_scene(s)
+    avail = entries.available_plugins()
+    if args.samplers:
+        samplers = tuple(_names(args.samplers))
+        for e in samplers:
+            if entries.plugin_name(e) not in avail:
+                raise ValueError(f"--samplers: plugin {entries.plugin_name(e)!r} is not available "
+                                 f"(available: {', '.join(sorted(avail))})")
+        missing = []
+    else:
+        missing = [f"{n} (plugin not registered)" for n in entries.BUILTIN + entries.PEERS if n not in avail]
+        samplers = []
+        for e in entries.default_entries(avail, default_vcsampler_options()):
+            try:  # a plugin still being written may fail for some options: leave it out, say why
+                runner.used_counts(e, (1, 4))
+                samplers.append(e)
+            except ValueError as exc:
+                missing.append(f"{e} (does not load: {str(exc).splitlines()[-1][:160]})")
+        samplers = tuple(samplers)
+    jobs = args.jobs if args.jobs is not None else max(1, min(4, os.cpu_count() or 1))
+    cache = args.cache or str(Path(args.out) / "cache")
+    return runner.EvalConfig(
+        scenes=sc, samplers=samplers,
+        spp=tuple(_int_list(args.spp)) if args.spp else tuple(base["spp"]),
+        seeds=args.seeds if args.seeds is not None else base["seeds"],
+        size=args.size if args.size is not None else base["size"],
+        ref_spp=args.ref_spp if args.ref_spp is not None else base["ref_spp"],
+        out=str(args.out), cache=cache, jobs=jobs, quick=bool(args.quick),
+        progress=not args.no_progress, extra={"missing_samplers": missing})
+
+
+def default_vcsampler_options() -> tuple[str, ...]:
+    """``vcsampler:pattern=P`` for every base-set pattern other than the plugin's default."""
+    try:
+        from ..samplers import vcsampler as vs
+    except ImportError:
+        return ()
+    pats = getattr(vs, "PATTERNS", ())
+    default = getattr(vs, "DEFAULT_PATTERN", None)
+    return tuple(f"vcsampler:pattern={p}" for p in pats if p != default)
+
+
+def run(args) -> int:
+    import vcsampler
+    vcsampler.variant()
+    from ..harness import report, runner
+    cfg = config_from_args(args)
+    print(f"vcsampler eval: {len(cfg.scenes)} scenes x {len(cfg.samplers)} samplers x spp {list(cfg.spp)} "
+          f"x {cfg.seeds} seeds at {cfg.size}px, {cfg.jobs} jobs; cache {cfg.cache}")
+    data = runner.run(cfg)
+    path = report.write_report(data, cfg.out)
+    print(f"vcsampler eval: {data['rendered']} renders in {data['wall_s']:.0f} s; report: {path}")
+    return 0

@@ -1,0 +1,514 @@
+"""Turning the measurements into the evaluation report: CSVs, PNG plots, verdict and target tables.
+
+Comparisons between samplers that rendered different sample counts (``ldsampler`` rounds to powers
+of 4, ``stratified``/``multijitter`` to squares, ``orthogonal`` to squares of primes) are made on
+the log-log curve of each sampler, interpolated linearly in ``(log spp, log value)`` between the
+counts it really rendered (never extrapolated: outside them the sampler has no value); every table says
+which entries are interpolated (``*``).  Values are means over seeds; ``±`` is the half-width of
+the 95 % Student-t interval of that mean.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from . import entries, metrics
+from ..mask import _atomic_write
+
+METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2", "gain_blur1", "gain_blur2", "lowfreq")
+VERDICT_METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2")
+LOW, HIGH = (1, 16), (64, 256)
+LABELS = {"mse": "MSE", "rel_mse": "relMSE", "mse_blur1": "MSE blur σ=1", "mse_blur2": "MSE blur σ=2",
+          "gain_blur1": "blur gain σ=1", "gain_blur2": "blur gain σ=2", "lowfreq": "low-freq fraction"}
+
+
+# --------------------------------------------------------------------------------------------------
+# aggregation
+
+def summarize(records) -> dict:
+    """``{(scene, sampler, spp): {metric: (mean, ci95), "n": seeds, "time_s": median}}``."""
+    groups = defaultdict(list)
+    for r in records:
+        groups[(r["scene"], r["sampler"], int(r["spp"]))].append(r)
+    out = {}
+    for key, rs in groups.items():
+        row = {"n": len(rs)}
+        names = set(METRICS) | {k for k in rs[0] if k.startswith("tiling")}
+        for m in names:
+            row[m] = metrics.mean_ci([r.get(m, float("nan")) for r in rs])
+        # seed 0 pays the kernel compilation: the median over the others is the render time
+        ts = [r["time_s"] for r in rs if r["seed"] != 0] or [r["time_s"] for r in rs]
+        row["time_s"] = float(np.median(ts))
+        out[key] = row
+    return out
+
+
+def curve(summary, scene, sampler, metric) -> tuple[np.ndarray, np.ndarray]:
+    """``(spp, mean)`` of one sampler on one scene, sorted by spp."""
+    pts = sorted((k[2], v[metric][0]) for k, v in summary.items() if k[0] == scene and k[1] == sampler)
+    if not pts:
+        return np.array([]), np.array([])
+    a = np.array(pts, dtype=np.float64)
+    return a[:, 0], a[:, 1]
+
+
+def value_at(summary, scene, sampler, metric, spp) -> tuple[float, bool]:
+    """``(value, exact)``: the mean at ``spp`` if rendered, else interpolated linearly in log-log
+    between the two rendered counts around it; NaN outside the rendered range (no extrapolation:
+    ``orthogonal`` cannot render 1 spp, so it has no value there)."""
+    x, y = curve(summary, scene, sampler, metric)
+    if x.size == 0:
+        return float("nan"), False
+    hit = np.nonzero(x == spp)[0]
+    if hit.size:
+        return float(y[hit[0]]), True
+    if spp < x[0] or spp > x[-1] or np.any(y <= 0):
+        return float("nan"), False
+    lx, ly, t = np.log(x), np.log(y), math.log(spp)
+    i = int(np.searchsorted(lx, t))
+    w = (t - lx[i - 1]) / (lx[i] - lx[i - 1])
+    return float(math.exp(ly[i - 1] + w * (ly[i] - ly[i - 1]))), False
+
+
+def ladder_points(config, lo_hi) -> list[int]:
+    lo, hi = lo_hi
+    return [n for n in config["spp"] if lo <= n <= hi]
+
+
+def verdict(summary, config, samplers) -> list[dict]:
+    """Per scene and metric: the best sampler at low and high spp.
+
+    Score = geometric mean of the sampler's value over ``independent``'s (or of the plain value
+    without ``independent`` in the run), over the requested counts of the range at which *every*
+    sampler has a value (rendered or interpolated): ``ldsampler`` and ``orthogonal`` cannot render
+    1 or 2 spp, so with them the low range is scored at 4-16 spp.  When no count is common to all,
+    each sampler is scored on its own counts (listed as ``partial``).
+    """
+    rows = []
+    for scene in config["scenes"]:
+        for m in VERDICT_METRICS:
+            row = {"scene": scene, "metric": m}
+            for tag, rng in (("low", LOW), ("high", HIGH)):
+                pts = ladder_points(config, rng)
+                base = ({n: value_at(summary, scene, "independent", m, n)[0] for n in pts}
+                        if "independent" in samplers else {n: 1.0 for n in pts})
+                ratios = {}
+                for s in samplers:
+                    r = {}
+                    for n in pts:
+                        v = value_at(summary, scene, s, m, n)[0]
+                        if v > 0 and math.isfinite(v) and base[n] > 0 and math.isfinite(base[n]):
+                            r[n] = v / base[n]
+                    if r:
+                        ratios[s] = r
+                if not ratios:
+                    row[tag] = None
+                    continue
+                common = sorted(set.intersection(*(set(r) for r in ratios.values())))
+                scores, partial = {}, []
+                for s, r in ratios.items():
+                    use = common or sorted(r)
+                    scores[s] = math.exp(np.mean([math.log(r[n]) for n in use]))
+                    if not common:
+                        partial.append(f"{s} ({'/'.join(map(str, use))})")
+                order = sorted(scores, key=scores.get)
+                best = order[0]
+                row[tag] = {"best": best, "second": order[1] if len(order) > 1 else None,
+                            "ratio_second": scores[order[1]] / scores[best] if len(order) > 1 else None,
+                            "vs_independent": 1.0 / scores[best] if "independent" in samplers else None,
+                            "spp": common, "partial": partial,
+                            "missing": [s for s in samplers if s not in ratios]}
+            rows.append(row)
+    return rows
+
+
+def targets(summary, config, samplers) -> list[dict]:
+    """The issue's targets for every ``vcsampler`` entry, at each of its own (real) sample counts."""
+    rows = []
+    ours = [s for s in samplers if s.split(":")[0] == "vcsampler"]
+    others = [s for s in samplers if s not in ours]
+    for v in ours:
+        for scene in config["scenes"]:
+            xs, _ = curve(summary, scene, v, "mse_blur1")
+            for n in (int(x) for x in xs):
+                b = value_at(summary, scene, v, "mse_blur1", n)[0]
+                if LOW[0] <= n <= LOW[1]:
+                    peer = {s: value_at(summary, scene, s, "mse_blur1", n) for s in others}
+                    finite = {s: p for s, p in peer.items() if math.isfinite(p[0])}
+                    best_other = min(finite, key=lambda s: finite[s][0]) if finite else None
+                    ind = peer.get("independent", (float("nan"), False))
+                    zs = peer.get("zsobol", (float("nan"), False))
+                    rows.append({"target": "T1", "sampler": v, "scene": scene, "spp": n, "value": b,
+                                 "best_other": best_other,
+                                 "best_other_value": finite[best_other][0] if best_other else float("nan"),
+                                 "best_other_exact": finite[best_other][1] if best_other else False,
+                                 "independent_ratio": ind[0] / b if b > 0 else float("nan"),
+                                 "zsobol_ratio": zs[0] / b if b > 0 else float("nan"),
+                                 "lowest": best_other is None or b < finite[best_other][0],
+                                 "met": (best_other is None or b < finite[best_other][0])
+                                 and ind[0] >= 1.5 * b and (not math.isfinite(zs[0]) or b < zs[0])})
+                if n >= 4:
+                    mse = value_at(summary, scene, v, "mse", n)[0]
+                    st = value_at(summary, scene, "stratified", "mse", n)
+                    ld = value_at(summary, scene, "ldsampler", "mse", n)
+                    rows.append({"target": "T2", "sampler": v, "scene": scene, "spp": n, "value": mse,
+                                 "stratified": st[0], "stratified_exact": st[1],
+                                 "ldsampler": ld[0], "ldsampler_exact": ld[1],
+                                 "vs_stratified": mse / st[0] if st[0] > 0 else float("nan"),
+                                 "vs_ldsampler": mse / ld[0] if ld[0] > 0 else float("nan"),
+                                 "met": (not math.isfinite(st[0]) or mse <= st[0])
+                                 and (not math.isfinite(ld[0]) or mse <= 1.15 * ld[0])})
+    return rows
+
+
+def ranking(summary, config, samplers) -> list[dict]:
+    """Every sampler's geometric mean, over scenes and requested counts, of its value over
+    ``independent``'s: blurred MSE (sigma 1) at 1-16 spp and MSE at >= 4 spp (the two targets).
+
+    Only the (scene, count) points at which *every* sampler has a value are used (``ldsampler``
+    has none at 1 or 2 spp), so all samplers are ranked on the same points; when no point is common
+    to all, each sampler uses its own points (the count of points is returned either way)."""
+    out = {s: {"sampler": s} for s in samplers}
+    for tag, m, keep in (("blur_low", "mse_blur1", lambda n: LOW[0] <= n <= LOW[1]),
+                         ("mse_4up", "mse", lambda n: n >= 4)):
+        ratios = {s: {} for s in samplers}
+        for scene in config["scenes"]:
+            for n in (n for n in config["spp"] if keep(n)):
+                b = value_at(summary, scene, "independent", m, n)[0]
+                for s in samplers:
+                    v = value_at(summary, scene, s, m, n)[0]
+                    if v > 0 and b > 0 and math.isfinite(v) and math.isfinite(b):
+                        ratios[s][(scene, n)] = v / b
+        common = set.intersection(*(set(r) for r in ratios.values())) if ratios else set()
+        for s in samplers:
+            pts = common if common else set(ratios[s])
+            logs = [math.log(ratios[s][p]) for p in pts if p in ratios[s]]
+            out[s][tag] = math.exp(np.mean(logs)) if logs else float("nan")
+            out[s][tag + "_n"] = len(logs)
+    return list(out.values())
+
+
+# --------------------------------------------------------------------------------------------------
+# files
+
+def _write_text(path: Path, text: str) -> None:
+    _atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def records_csv(records) -> str:
+    keys = ["scene", "sampler", "spp", "spp_requested", "seed", "size", "time_s", "code", *METRICS]
+    extra = sorted({k for r in records for k in r if k not in keys})
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(keys + extra)
+    for r in sorted(records, key=lambda r: (r["scene"], r["sampler"], r["spp"], r["seed"])):
+        w.writerow([" ".join(map(str, r[k])) if k == "spp_requested" else _fmt_csv(r.get(k))
+                    for k in keys + extra])
+    return buf.getvalue()
+
+
+def summary_csv(summary) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    tiles = sorted({k for v in summary.values() for k in v if k.startswith("tiling")})
+    ms = list(METRICS) + tiles
+    w.writerow(["scene", "sampler", "spp", "seeds", "time_s"] + [c for m in ms for c in (m, m + "_ci95")])
+    for k in sorted(summary):
+        v = summary[k]
+        w.writerow([*k, v["n"], _fmt_csv(v["time_s"])] + [_fmt_csv(x) for m in ms for x in v.get(m, (None, None))])
+    return buf.getvalue()
+
+
+def _fmt_csv(x):
+    if isinstance(x, float):
+        return repr(x)
+    return "" if x is None else x
+
+
+def _g(x, digits=3) -> str:
+    return "n/a" if x is None or not math.isfinite(x) else f"{x:.{digits}g}"
+
+
+# --------------------------------------------------------------------------------------------------
+# plots
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _colors(samplers):
+    plt = _plt()
+    palette = list(plt.get_cmap("tab10").colors) + list(plt.get_cmap("Dark2").colors)
+    return {s: palette[i % len(palette)] for i, s in enumerate(samplers)}
+
+
+def _save(fig, path: Path) -> None:
+    def write(tmp):
+        fig.savefig(tmp, format="png", dpi=90, bbox_inches="tight")
+    _atomic_write(path, write)
+    _plt().close(fig)
+
+
+def plot_convergence(summary, scene, samplers, path: Path) -> None:
+    plt = _plt()
+    col = _colors(samplers)
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    for ax, m in zip(axes.flat, ("mse", "rel_mse", "mse_blur1", "gain_blur1")):
+        for s in samplers:
+            pts = sorted((k[2], v[m]) for k, v in summary.items() if k[0] == scene and k[1] == s)
+            if not pts:
+                continue
+            x = [p[0] for p in pts]
+            y = np.array([p[1][0] for p in pts])
+            e = np.array([p[1][1] if math.isfinite(p[1][1]) else 0.0 for p in pts])
+            style = "-" if s.startswith("vcsampler") else "--"
+            ax.errorbar(x, y, yerr=e, fmt=style, marker="o", ms=3, lw=2 if s.startswith("vcsampler") else 1,
+                        color=col[s], label=s, capsize=2)
+        ax.set_xscale("log", base=2)
+        if m != "gain_blur1":
+            ax.set_yscale("log")
+        else:
+            ax.axhline(1.0, color="k", lw=0.7, ls=":")
+        ax.set_xlabel("samples per pixel (real count)")
+        ax.set_title(LABELS[m])
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(f"{scene}: convergence (mean over seeds, 95% CI)")
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_spectra(spectra, summary, scene, samplers, spp_list, size, path: Path) -> None:
+    plt = _plt()
+    col = _colors(samplers)
+    fig, axes = plt.subplots(1, len(spp_list), figsize=(5 * len(spp_list), 4), squeeze=False)
+    for ax, n in zip(axes[0], spp_list):
+        for s in samplers:
+            specs = spectra.get((scene, s, n))
+            if not specs:
+                continue
+            p = np.mean(specs, axis=0)
+            m = summary[(scene, s, n)]["mse"][0]
+            f = (np.arange(p.size) + 0.5) * 0.5 / p.size
+            ax.plot(f, p / m if m > 0 else p, color=col[s], label=s,
+                    lw=2 if s.startswith("vcsampler") else 1)
+        ax.axhline(1.0, color="k", lw=0.7, ls=":")
+        ax.axvline(0.25, color="gray", lw=0.7, ls="--")
+        ax.set_yscale("log")
+        ax.set_xlabel("frequency (cycles/pixel)")
+        ax.set_ylabel("power / MSE (white = 1)")
+        ax.set_title(f"{scene}: error RAPS at {n} spp")
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    _save(fig, path)
+
+
+def _tonemap(img):
+    return np.clip(np.clip(img, 0, None) ** (1 / 2.2), 0, 1)
+
+
+def plot_crops(images, reference, scene, samplers, spp_list, path: Path, crop: int = 64) -> None:
+    plt = _plt()
+    h, w = reference.shape[:2]
+    c = min(crop, h, w)
+    y0, x0 = (h - c) // 2, (w - c) // 2
+    sl = (slice(y0, y0 + c), slice(x0, x0 + c))
+    ref_y = metrics.luminance(reference)
+    scale = {}
+    for n in spp_list:
+        errs = [np.abs(metrics.luminance(images[(scene, s, n)]) - ref_y)[sl]
+                for s in samplers if (scene, s, n) in images]
+        scale[n] = float(np.percentile(np.concatenate([e.ravel() for e in errs]), 99)) if errs else 1.0
+    rows = ["reference", *samplers]
+    cols = len(spp_list) * 2
+    fig, axes = plt.subplots(len(rows), cols, figsize=(1.6 * cols, 1.6 * len(rows)), squeeze=False,
+                             gridspec_kw={"wspace": 0.05, "hspace": 0.08})
+    for i, s in enumerate(rows):
+        for j in range(cols):
+            ax = axes[i, j]
+            ax.set_xticks([])
+            ax.set_yticks([])
+            n = spp_list[j % len(spp_list)]
+            if s == "reference":
+                if j < len(spp_list):
+                    ax.imshow(_tonemap(reference[sl]), interpolation="nearest")
+                    ax.set_title(f"{n} spp" if i == 0 else "", fontsize=8)
+                else:
+                    ax.set_title(f"error {n} spp", fontsize=8)
+                    ax.axis("off")
+                if j == 0:
+                    ax.set_ylabel("reference", fontsize=7)
+                continue
+            img = images.get((scene, s, n))
+            if img is None:
+                ax.text(0.5, 0.5, "n/a", ha="center", va="center", fontsize=7, transform=ax.transAxes)
+            elif j < len(spp_list):
+                ax.imshow(_tonemap(img[sl]), interpolation="nearest")
+            else:
+                e = (metrics.luminance(img) - ref_y)[sl]
+                ax.imshow(e, cmap="RdBu_r", vmin=-scale[n], vmax=scale[n], interpolation="nearest")
+            if j == 0:
+                ax.set_ylabel(s, fontsize=6)
+    fig.suptitle(f"{scene}: seed-0 renders ({c}x{c} centre crop) and luminance errors", fontsize=9, y=0.91)
+    _save(fig, path)
+
+
+# --------------------------------------------------------------------------------------------------
+# the report
+
+def write_report(data: dict, out) -> Path:
+    """Write ``report.md``, ``measurements.csv``, ``summary.csv`` and the PNGs into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = data["config"]
+    records = data["records"]
+    samplers = list(cfg["samplers"])
+    summary = summarize(records)
+    _write_text(out / "measurements.csv", records_csv(records))
+    _write_text(out / "summary.csv", summary_csv(summary))
+    crop_spp = [1, 4, 16]
+    L = []
+    add = L.append
+    add("# vcsampler evaluation report\n")
+    add(f"Scenes {', '.join(cfg['scenes'])} at {cfg['size']}x{cfg['size']} px; samplers "
+        f"{', '.join('`%s`' % s for s in samplers)}; requested spp {list(cfg['spp'])}; "
+        f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); references {cfg['ref_spp']} spp "
+        f"(`{entries.REFERENCE_SAMPLER}`, {cfg['ref_batches']} batches){' -- quick mode' if cfg.get('quick') else ''}.")
+    if "wall_s" in data:
+        add(f"Wall time of this run: {data['wall_s']:.0f} s ({data.get('rendered', 0)} new renders, "
+            f"{len(records)} in total, the rest from the cache).")
+    missing = cfg.get("extra", {}).get("missing_samplers")
+    if missing:
+        add("\nNot measured in this run: " + "; ".join(missing) + ".")
+    add("\nAll errors are on the luminance (Rec. 709) of the render minus the reference. Blurred MSE: "
+        "the error image convolved with a toroidal Gaussian of σ = 1 or 2 px; blur gain = blurred MSE "
+        "/ (MSE · Σk²), 1 for white error, < 1 for blue-noise error. Low-frequency fraction: error power "
+        "at |f| < 0.25 cycles/px over the total (white noise ≈ 0.196). Samplers that round the sample "
+        "count are compared on their log-log curves at the requested counts (`*` = interpolated).\n")
+
+    # references
+    add("## References\n")
+    add("| scene | spp | reference MSE (estimated) | smallest measured MSE | ratio |")
+    add("|---|---|---|---|---|")
+    for scene in cfg["scenes"]:
+        _, meta = data["references"][scene]
+        smallest = min((v["mse"][0] for k, v in summary.items() if k[0] == scene), default=float("nan"))
+        r = smallest / meta["mse_estimate"] if meta["mse_estimate"] > 0 else float("inf")
+        add(f"| {scene} | {meta['spp']} | {_g(meta['mse_estimate'])} | {_g(smallest)} | {_g(r)}x"
+            f"{' (**reference error not negligible**)' if r < 10 else ''} |")
+
+    # verdict
+    add("\n## Verdict: best sampler per scene and metric\n")
+    add(f"Score: geometric mean of the sampler's value over `independent`'s at the same count, over the "
+        f"requested counts in {LOW[0]}-{LOW[1]} (low) and {HIGH[0]}-{HIGH[1]} (high) spp at which every "
+        "sampler has a value (`ldsampler` and `orthogonal` round 1 and 2 spp up to 4, so with them the "
+        "low range is scored at 4-16 spp; the counts used follow each entry). In brackets: the "
+        "runner-up's score over the best's, and independent's over the best's.\n")
+    add("| scene | metric | best at low spp | best at high spp |")
+    add("|---|---|---|---|")
+    for row in verdict(summary, cfg, samplers):
+        cells = []
+        for tag in ("low", "high"):
+            v = row[tag]
+            cells.append("n/a" if v is None else
+                         f"**{v['best']}** (2nd {v['second']} x{_g(v['ratio_second'])}, indep x{_g(v['vs_independent'])})"
+                         + (f" at {'/'.join(map(str, v['spp']))} spp" if v["spp"] else
+                            f"; each at its own counts: {', '.join(v['partial'])}"))
+        add(f"| {row['scene']} | {LABELS[row['metric']]} | {cells[0]} | {cells[1]} |")
+
+    # targets
+    add("\n## Targets for the dither-array sampler\n")
+    trows = targets(summary, cfg, samplers)
+    if not trows:
+        add("No `vcsampler` entry was measured in this run: the targets cannot be checked.")
+    else:
+        add("T1: lowest blurred MSE (σ = 1 px) of all samplers at 1-16 spp, at least 1.5x below "
+            "`independent` and below `zsobol`.\n")
+        add("| sampler | scene | spp | blurred MSE | best other | its value | indep / ours | zsobol / ours | met |")
+        add("|---|---|---|---|---|---|---|---|---|")
+        for r in (r for r in trows if r["target"] == "T1"):
+            star = "" if r["best_other_exact"] else "*"
+            add(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | {r['best_other']} | "
+                f"{_g(r['best_other_value'])}{star} | {_g(r['independent_ratio'])} | {_g(r['zsobol_ratio'])} | "
+                f"{'yes' if r['met'] else '**no**'} |")
+        add("\nT2: plain MSE never worse than `stratified` and within 15 % of `ldsampler` at every spp >= 4.\n")
+        add("| sampler | scene | spp | MSE | ours / stratified | ours / ldsampler | met |")
+        add("|---|---|---|---|---|---|---|")
+        for r in (r for r in trows if r["target"] == "T2"):
+            add(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | "
+                f"{_g(r['vs_stratified'])}{'' if r['stratified_exact'] else '*'} | "
+                f"{_g(r['vs_ldsampler'])}{'' if r['ldsampler_exact'] else '*'} | {'yes' if r['met'] else '**no**'} |")
+        add("\n| sampler | T1 met | T2 met |")
+        add("|---|---|---|")
+        for v in dict.fromkeys(r["sampler"] for r in trows):
+            cells = []
+            for t in ("T1", "T2"):
+                rs = [r for r in trows if r["target"] == t and r["sampler"] == v]
+                cells.append(f"{sum(r['met'] for r in rs)} of {len(rs)}")
+            add(f"| {v} | {cells[0]} | {cells[1]} |")
+
+    if "independent" in samplers:
+        add("\n## Overall ranking\n")
+        add("Geometric mean of the value over `independent`'s, over the (scene, requested count) points "
+            "at which every sampler has a value (`ldsampler` and `orthogonal` have none at 1 and 2 spp); "
+            "lower is better; the number of points in brackets. This is how the default options of "
+            "`vcsampler` are chosen.\n")
+        add("| sampler | blurred MSE σ=1, 1-16 spp | MSE, >= 4 spp |")
+        add("|---|---|---|")
+        for r in sorted(ranking(summary, cfg, samplers), key=lambda r: r["blur_low"]):
+            add(f"| {r['sampler']} | {_g(r['blur_low'])} ({r['blur_low_n']}) | {_g(r['mse_4up'])} ({r['mse_4up_n']}) |")
+
+    # per scene
+    for scene in cfg["scenes"]:
+        add(f"\n## Scene `{scene}`\n")
+        from .scenes import DESCRIPTIONS
+        add(DESCRIPTIONS.get(scene, "") + "\n")
+        plot_convergence(summary, scene, samplers, out / f"convergence_{scene}.png")
+        add(f"![convergence {scene}](convergence_{scene}.png)\n")
+        spec_spp = [n for n in crop_spp if any((scene, s, n) in data["spectra"] for s in samplers)]
+        if spec_spp:
+            plot_spectra(data["spectra"], summary, scene, samplers, spec_spp, cfg["size"],
+                         out / f"spectrum_{scene}.png")
+            add(f"![error spectra {scene}](spectrum_{scene}.png)\n")
+        plot_crops(data["images"], data["references"][scene][0], scene, samplers, crop_spp,
+                   out / f"crops_{scene}.png")
+        add(f"![crops {scene}](crops_{scene}.png)\n")
+        add("| sampler | spp | MSE ± 95% | relMSE | blur σ1 | gain σ1 | gain σ2 | low-freq | tiling max |")
+        add("|---|---|---|---|---|---|---|---|---|")
+        for s in samplers:
+            for k in sorted(k for k in summary if k[0] == scene and k[1] == s):
+                v = summary[k]
+                tiles = [v[t][0] for t in v if t.startswith("tiling") and math.isfinite(v[t][0])]
+                add(f"| {s} | {k[2]} | {_g(v['mse'][0])} ± {_g(v['mse'][1], 2)} | {_g(v['rel_mse'][0])} | "
+                    f"{_g(v['mse_blur1'][0])} | {_g(v['gain_blur1'][0])} | {_g(v['gain_blur2'][0])} | "
+                    f"{_g(v['lowfreq'][0])} | {_g(max(tiles)) if tiles else 'n/a'} |")
+        add("\nFitted log-log slopes of MSE (all rendered counts): " + ", ".join(
+            f"{s} {_g(metrics.loglog_slope(*curve(summary, scene, s, 'mse')))}" for s in samplers) + ".")
+
+    # timing
+    add("\n## Render time\n")
+    add("Median seconds per render (seeds >= 1; seed 0 pays the kernel compilation), over all scenes, "
+        "by real sample count. Timings taken on a shared machine are indicative only.\n")
+    counts = sorted({k[2] for k in summary})
+    add("| sampler | " + " | ".join(str(c) for c in counts) + " |")
+    add("|---|" + "---|" * len(counts))
+    for s in samplers:
+        cells = []
+        for c in counts:
+            ts = [v["time_s"] for k, v in summary.items() if k[1] == s and k[2] == c]
+            cells.append(_g(float(np.median(ts)), 2) if ts else "")
+        add(f"| {s} | " + " | ".join(cells) + " |")
+    add("\nTiling check: `tiling max` is the largest, over the periods 16/32/64/128 px smaller than the "
+        "film, of the mean error power on that period's frequency lattice over the power off it "
+        "(1 = no periodic component).\n")
+    text = "\n".join(L) + "\n"
+    _write_text(out / "report.md", text)
+    return out / "report.md"
