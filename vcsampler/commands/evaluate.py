@@ -7,7 +7,9 @@ DESCRIPTION = (
     "against cached converged references, and write DIR/report.md (with PNG plots), "
     "DIR/measurements.csv (every render) and DIR/summary.csv. Renders are cached (DIR/cache by "
     "default): a re-run resumes. --quick: 64x64 films, spp 1/4/16/64, 8 seeds, 4096-spp references "
-    "(a few minutes on 2 cores). Default (full): 128x128, spp 1..256, 8 seeds, 16384-spp references.")
+    "(a few minutes on 2 cores). Default (full): 128x128, spp 1..256, 8 seeds, 16384-spp references. "
+    "The report also gets the sampler test battery of every entry (--no-battery to skip) and, with the "
+    "envmap scene, the environment-lighting section of eval/envlights.py (--no-envlights to skip).")
 
 
 def _int_list(text: str) -> list[int]:
@@ -49,11 +51,17 @@ def add_arguments(p) -> None:
                    help="film width and height in pixels (default: 128; quick: 64)%(default).0s")
     p.add_argument("--ref-spp", type=int, default=None,
                    help="reference samples per pixel (default: 16384; quick: 4096)%(default).0s")
-    p.add_argument("--jobs", type=int, default=None,
+    p.add_argument("-j", "--jobs", type=int, default=None,
                    help="parallel worker processes (default: CPU count, at most 4)%(default).0s")
     p.add_argument("--cache", default=None, help="render/reference cache folder (default: DIR/cache)%(default).0s")
     p.add_argument("--quick", action="store_true", help="the small, fast evaluation (a few minutes)%(default).0s")
     p.add_argument("--no-progress", action="store_true", help="no progress bar%(default).0s")
+    p.add_argument("--no-battery", action="store_true",
+                   help="leave out the report's sampler test battery table (vcsampler check on every "
+                        "entry: 200 seeds; quick: 60)%(default).0s")
+    p.add_argument("--no-envlights", action="store_true",
+                   help="leave out the report's environment-lighting section (dither-array light sets "
+                        "vs baselines, run when the envmap scene is evaluated)%(default).0s")
 
 
 def config_from_args(args):
@@ -93,7 +101,8 @@ def config_from_args(args):
         size=args.size if args.size is not None else base["size"],
         ref_spp=args.ref_spp if args.ref_spp is not None else base["ref_spp"],
         out=str(args.out), cache=cache, jobs=jobs, quick=bool(args.quick),
-        progress=not args.no_progress, extra={"missing_samplers": missing})
+        progress=not args.no_progress, extra={"missing_samplers": missing},
+        battery=not getattr(args, "no_battery", False), envlights=not getattr(args, "no_envlights", False))
 
 
 def default_vcsampler_options() -> tuple[str, ...]:

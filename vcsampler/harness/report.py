@@ -493,6 +493,15 @@ def write_report(data: dict, out) -> Path:
         add("\nFitted log-log slopes of MSE (all rendered counts): " + ", ".join(
             f"{s} {_g(metrics.loglog_slope(*curve(summary, scene, s, 'mse')))}" for s in samplers) + ".")
 
+    # the extra sections (vcsampler.harness.sections): after the scenes, which the env section cites
+    extra = data.get("sections") or {}
+    if extra.get("envlights"):
+        from .sections import envlights_markdown
+        add("\n" + envlights_markdown(extra["envlights"]))
+    if extra.get("battery"):
+        from .sections import battery_markdown
+        add("\n" + battery_markdown(extra["battery"]))
+
     # timing
     add("\n## Render time\n")
     add("Median seconds per render (seeds >= 1; seed 0 pays the kernel compilation), over all scenes, "

@@ -53,6 +53,12 @@ class EvalConfig:
     quick: bool = False
     progress: bool = True
     extra: dict = field(default_factory=dict)
+    #: add the sampler test battery / the environment-lighting section (``envmap`` scene only) to the
+    #: report (:mod:`.sections`); off by default here, on in ``vcsampler eval`` (``--no-battery``,
+    #: ``--no-envlights``).  ``extra["battery_seeds"]`` / ``extra["envlight_settings"]`` override
+    #: their settings (tests use tiny ones).
+    battery: bool = False
+    envlights: bool = False
 
     def __post_init__(self):
         for s in self.scenes:
@@ -213,7 +219,8 @@ def _bar(total, desc, enabled):
 def run(cfg: EvalConfig) -> dict:
     """Render everything ``cfg`` asks for (resuming from the cache) and return the collected data:
     ``{"records": [...], "spectra": {(scene, entry, spp): [...]}, "images": {...},
-    "references": {scene: (image, meta)}, "wall_s": seconds, "rendered": count}``."""
+    "references": {scene: (image, meta)}, "sections": {"battery": ..., "envlights": ...}
+    (:func:`.sections.compute`), "wall_s": seconds, "rendered": count}``."""
     import vcsampler
     vcsampler.variant()
     entries._register_project_samplers()
@@ -248,6 +255,8 @@ def run(cfg: EvalConfig) -> dict:
                 for f in as_completed(futs):
                     bar.update(f.result())
     data = collect(cfg, tasks)
+    from . import sections
+    data["sections"] = sections.compute(cfg)
     data["wall_s"] = time.perf_counter() - t0
     data["rendered"] = n_todo
     return data
