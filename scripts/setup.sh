@@ -20,7 +20,7 @@ fi
 # Which libLLVM would Dr.Jit load?  Ask in a subprocess: the probe itself never compiles a kernel.
 llvm_major=$("$VENV/bin/python" -c "import drjit as dr; print(dr.detail.llvm_version()[0])" 2>/dev/null || echo -1)
 if [ "${llvm_major:--1}" -lt 17 ]; then
-    if ls /usr/lib/x86_64-linux-gnu/libLLVM.so.19* /usr/lib/*/libLLVM-19.so* >/dev/null 2>&1; then
+    if ls /usr/lib/*/libLLVM*.so* /usr/lib/llvm-*/lib/libLLVM*.so* 2>/dev/null | grep -Eq 'libLLVM[-.](so\.)?(1[7-9]|[2-9][0-9])'; then
         echo "[setup] libllvm19 present but Dr.Jit loaded LLVM $llvm_major; vcsampler selects it via DRJIT_LIBLLVM_PATH"
     elif command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
         echo "[setup] Dr.Jit found LLVM $llvm_major (< 17): installing Debian's libllvm19"
