@@ -27,15 +27,12 @@ COUNTS = (16, 64, 256, 1024)
 # maps and scene
 
 def harness_sky() -> np.ndarray:
-    """The sky of the harness's ``envmap`` scene (same parameters as ``harness.scenes.envmap_path``)."""
-    try:
-        from vcsampler.harness import scenes
-        import tempfile
-        with tempfile.TemporaryDirectory() as tmp:
-            return envmap.read_envmap(scenes.envmap_path(tmp))
-    except ImportError:
-        return envmap.sky_envmap(width=256, height=128, sun_elevation=40.0, sun_azimuth=60.0,
-                                 sun_radius=2.0, sun_radiance=500.0, sky_radiance=1.0)
+    """The sky of the harness's ``envmap`` scene (``harness.scenes.envmap_path``)."""
+    import tempfile
+
+    from vcsampler.harness import scenes
+    with tempfile.TemporaryDirectory() as tmp:
+        return envmap.read_envmap(scenes.envmap_path(tmp))
 
 
 def hdr_sun_sky() -> np.ndarray:
@@ -45,29 +42,14 @@ def hdr_sun_sky() -> np.ndarray:
 
 
 def scene_without_sky(size: int):
-    """The harness ``envmap`` scene's geometry and camera (its own dict when the harness is missing)."""
-    import mitsuba as mi
-    try:
-        from vcsampler.harness import scenes
-        import tempfile
-        with tempfile.TemporaryDirectory() as tmp:
-            d = scenes.scene_dict("envmap", size, {"type": "independent", "sample_count": 1}, tmp)
-        d.pop("sky")
-        source = "vcsampler.harness.scenes 'envmap'"
-    except ImportError:
-        T = mi.ScalarTransform4f
-        d = {"type": "scene",
-             "sensor": {"type": "perspective", "fov": 38, "fov_axis": "x",
-                        "to_world": T().look_at(origin=[0, 1.6, 5.0], target=[0, 0.6, 0], up=[0, 1, 0]),
-                        "film": {"type": "hdrfilm", "width": size, "height": size, "rfilter": {"type": "box"}}},
-             "ground": {"type": "rectangle", "to_world": T().rotate([1, 0, 0], -90).scale(8),
-                        "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.45, 0.45, 0.42]}}},
-             "diffuse_ball": {"type": "sphere", "center": [-0.85, 0.7, 0], "radius": 0.7,
-                              "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.7, 0.25, 0.15]}}},
-             "glossy_ball": {"type": "sphere", "center": [0.85, 0.7, 0], "radius": 0.7,
-                             "bsdf": {"type": "roughconductor", "material": "Au", "distribution": "ggx",
-                                      "alpha": 0.15}}}
-        source = "eval/envlights.py fallback (harness scenes missing)"
+    """The harness ``envmap`` scene's geometry and camera, without its sky and integrator."""
+    import tempfile
+
+    from vcsampler.harness import scenes
+    with tempfile.TemporaryDirectory() as tmp:
+        d = scenes.scene_dict("envmap", size, {"type": "independent", "sample_count": 1}, tmp)
+    d.pop("sky")
+    source = "vcsampler.harness.scenes 'envmap'"
     d.pop("integrator", None)
     return d, source
 
