@@ -186,13 +186,19 @@ def used_counts(entry: str, spp_list) -> dict:
     import mitsuba as mi
     name, opts = entries.parse_entry(entry)
     out: dict = {}
-    for n in spp_list:
-        try:
-            s = mi.load_dict({"type": name, "sample_count": int(n), **opts})
-            used = int(s.sample_count())
-        except Exception as exc:
-            raise ValueError(f"sampler entry {entry!r} does not load in Mitsuba ({exc})") from None
-        out.setdefault(used, []).append(int(n))
+    logger = mi.logger() if hasattr(mi, "logger") else mi.Thread.thread().logger()
+    level = logger.log_level()
+    logger.set_log_level(mi.LogLevel.Error)  # the rounding warnings are what this records
+    try:
+        for n in spp_list:
+            try:
+                s = mi.load_dict({"type": name, "sample_count": int(n), **opts})
+                used = int(s.sample_count())
+            except Exception as exc:
+                raise ValueError(f"sampler entry {entry!r} does not load in Mitsuba ({exc})") from None
+            out.setdefault(used, []).append(int(n))
+    finally:
+        logger.set_log_level(level)
     return out
 
 
