@@ -30,12 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for verb, modname in COMMANDS.items():
-        try:
-            mod = importlib.import_module(f".commands.{modname}", __package__)
-        except ModuleNotFoundError as exc:
-            if exc.name and exc.name.endswith(f"commands.{modname}"):
-                continue  # command not built yet
-            raise
+        mod = importlib.import_module(f".commands.{modname}", __package__)
         p = sub.add_parser(verb, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP),
                            formatter_class=argparse.ArgumentDefaultsHelpFormatter)
         mod.add_arguments(p)
