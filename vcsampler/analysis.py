@@ -257,6 +257,17 @@ def anisotropy(P):
     return freq, a
 
 
+def _check_spectrum(freq, power, n):
+    """``freq`` and ``power`` as float64 1D arrays of one length >= 2, ``n`` an integer >= 1."""
+    f = np.asarray(freq, dtype=np.float64)
+    p = np.asarray(power, dtype=np.float64)
+    if f.ndim != 1 or f.shape != p.shape or f.size < 2:
+        raise ValueError("freq and power must be 1D arrays of the same length >= 2")
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral) or n < 1:
+        raise ValueError(f"n must be an integer >= 1, got {n!r}")
+    return f, p
+
+
 def effective_nyquist(freq, power, n: int) -> float:
     """Effective Nyquist frequency of a RAPS, as the PSA tool computes it (Heck et al. 2013).
 
@@ -266,12 +277,7 @@ def effective_nyquist(freq, power, n: int) -> float:
     without aliasing.  Returns ``(f_0 / 2) / (sqrt(n) / 2)``, i.e. in units of a regular grid's
     Nyquist frequency; 0 when there is no such ``f_0`` (e.g. white noise).
     """
-    f = np.asarray(freq, dtype=np.float64)
-    p = np.asarray(power, dtype=np.float64)
-    if f.ndim != 1 or f.shape != p.shape or f.size < 2:
-        raise ValueError("freq and power must be 1D arrays of the same length >= 2")
-    if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral) or n < 1:
-        raise ValueError(f"n must be an integer >= 1, got {n!r}")
+    f, p = _check_spectrum(freq, power, n)
     df = np.gradient(f)
     cum = np.cumsum(2.0 * f * p * df) / (f * f)
     start = int(np.searchsorted(f, math.sqrt(n) / 2.0))
@@ -292,12 +298,7 @@ def oscillation(freq, power, n: int, *, counts=None) -> float:
     (each ring weighted by its area ``~ nu``, or by ``counts`` from :func:`radial_stats`).  Low
     values mean a flat high-frequency spectrum; strong peaks (regular structure) give large values.
     """
-    f = np.asarray(freq, dtype=np.float64)
-    p = np.asarray(power, dtype=np.float64)
-    if f.ndim != 1 or f.shape != p.shape or f.size < 2:
-        raise ValueError("freq and power must be 1D arrays of the same length >= 2")
-    if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral) or n < 1:
-        raise ValueError(f"n must be an integer >= 1, got {n!r}")
+    f, p = _check_spectrum(freq, power, n)
     maxp, nu0 = 0.0, f[0]
     for fi, pi in zip(f, p):
         if maxp >= 0.98:
