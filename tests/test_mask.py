@@ -244,3 +244,51 @@ def test_cache_regenerates_a_corrupt_entry(tmp_path, monkeypatch):
     other = cached_mask(16, 1.5, 3)
     assert not np.array_equal(first.ranks, other.ranks)
     assert len([p for p in os.listdir(tmp_path) if p.endswith(".npy")]) == 2
+
+
+def replay_excesses(ranks, sigma, exact_below=300, refresh=64):
+    """Like :func:`replay_worst_excess` on larger masks: exact energies kept incrementally (a fresh
+    direct sum every ``refresh`` steps and at every step while the minority has < ``exact_below``
+    cells, where subtraction would cancel), returning the relative excess of every step."""
+    m, n = ranks.shape
+    size = m * n
+    r = ranks.ravel().astype(np.int64)
+    order = np.argsort(r)
+    pair = _pair_kernel(m, n, sigma)
+    n0 = int(math.floor(0.1 * size))
+    out = []
+    cur = r < n0
+    e = pair[cur].sum(axis=0)
+    for k in range(n0 - 1, -1, -1):
+        c = order[k]
+        best = e[cur].max()
+        if best > 0:
+            out.append(abs(e[c] - best) / best)
+        cur[c] = False
+        e = pair[cur].sum(axis=0) if (k % refresh == 0 or k < exact_below) else e - pair[c]
+    cur = r < n0
+    e = pair[cur].sum(axis=0)
+    for k in range(n0, size // 2):
+        c = order[k]
+        best = e[~cur].min()
+        out.append(abs(e[c] - best) / best)
+        cur[c] = True
+        e += pair[c]
+    e = pair[~cur].sum(axis=0)
+    for k in range(size // 2, size):
+        c = order[k]
+        best = e[~cur].max()
+        if best > 0:
+            out.append(abs(e[c] - best) / best)
+        cur[c] = True
+        e = pair[~cur].sum(axis=0) if (k % refresh == 0 or size - k < exact_below) else e - pair[c]
+    return np.array(out)
+
+
+def test_truncated_box_on_a_64_mask_is_exact_and_the_wide_cut_is_near_exact():
+    # 64^2 at sigma 1.5: the dense box (25x25) covers a fraction of the torus, yet every choice is
+    # optimal to rounding.  Sigma 6 uses the 4-sigma cut of wide filters (box 49x49): measured, 3.4 %
+    # of the choices differ from the exact optimum, by at most 3.5e-5 relative energy (near-ties).
+    assert replay_excesses(void_and_cluster(64, 1.5, 0), 1.5).max() < 1e-9
+    wide = replay_excesses(void_and_cluster(64, 6.0, 0), 6.0)
+    assert wide.max() < 1e-4 and (wide > 1e-9).mean() < 0.05

@@ -38,7 +38,10 @@ few points, hundreds of sigma apart, are ranked by their true energies.  A fresh
 rest of the torus cannot change its bits (every remaining term below half an ulp).
 
 The test suite replays whole rankings with energies summed directly over all pairs and finds every
-choice optimal to 1e-9 relative (tests/test_mask.py).
+choice optimal to 1e-9 relative (32^2 and 24x40 at sigma 0.75-3, 64^2 at sigma 1.5, all with the box
+smaller than the torus).  The 4-sigma cut of wide filters is not exact: on a 64^2 mask at sigma 6,
+3.4 % of the choices differ from the exact optimum, all near-ties within 3.5e-5 relative energy
+(tests/test_mask.py).
 
 Determinism and shift invariance
 --------------------------------
