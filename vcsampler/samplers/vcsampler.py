@@ -28,9 +28,13 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
     ``(u_x B1 + u_y B2) / n`` with ``B1, B2`` its reduced basis: a shift within one lattice cell, so
     again a smooth, 1-periodic error in ``(u_x, u_y)`` and blue noise at every sample count;
   - ``net`` (``n = 2**m`` only): the (0,m,2)-net of the first ``n`` Sobol points (van der Corput,
-    Sobol_2), its strata digitally shifted (xor) by a hash per dimension, with ``(u_x, u_y) / n`` as
-    the offset inside the finest stratum: the net property is kept exactly and each sample is
-    uniform; the error is smooth in ``u`` except at the wrap of ``u`` (one jump per coordinate);
+    Sobol_2), its strata digitally shifted (xor) by a hash of (dimension, pixel), with
+    ``(u_x, u_y) / n`` as the offset inside the finest stratum: the net property is kept exactly in
+    every pixel and each sample is uniform.  The error is the net's own (white) integration error
+    plus a part smooth in ``u`` (blue).  (A digital shift shared by all pixels kept the error bluer on
+    smooth integrands, but gave every pixel the same net error: a screen-wide offset per render,
+    3.9e-2 RMS at 4 spp on the test integrand.)  On the harness's scenes ``net`` has the lowest blurred
+    MSE at 4-16 spp; ``lattice`` the lowest MSE overall, hence the default;
   - ``sobol``: the same first ``n`` points of the (0,2)-sequence (for any ``n``), rotated by
     ``(u_x, u_y)`` over the whole torus;
   - ``mask``: the cells of ranks ``0..n-1`` of the mask (Eq. 5 with ``T = n``) -- the paper's
@@ -221,11 +225,11 @@ def value_2d(ops, rotation: MaskRotation, base, n: int, rkey, dim, j, mx, my, pi
     if n == 1:
         return base[0] + ux, base[1] + uy
     if basis == "net":
-        # (0,m,2)-net, n = 2**m: strata digitally shifted by r (uniform, per dimension), the mask
+        # (0,m,2)-net, n = 2**m: strata digitally shifted by r (uniform, per dimension and pixel), the mask
         # value as the offset inside the finest stratum -- every point stays in its elementary intervals
         m = n.bit_length() - 1
         k = ops.permute(j, n, hashing.mix32(hashing.combine(key, pixkey) ^ hashing.SALT_C))
-        r = hashing.mix32(key ^ hashing.SALT_D)
+        r = hashing.mix32(hashing.combine(key, pixkey) ^ hashing.SALT_D)
         rx = (r & (n - 1)) << (32 - m)
         ry = (hashing.mix32(r ^ hashing.SALT_E) & (n - 1)) << (32 - m)
         return ((ops.gather(base, 2 * k) ^ rx) + (ux >> m),
