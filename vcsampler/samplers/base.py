@@ -28,6 +28,20 @@ from .binding import (FilmGrid, UnboundSamplerError, auto_block_size, decode_sca
 
 _CLASSES: dict[tuple[str, str], type] = {}
 
+
+def per_variant(name: str):
+    """Decorator: build a plugin class once per Mitsuba variant (``build(mi, dr)``) and cache it."""
+    def decorate(build):
+        def get(mi, dr):
+            key = (mi.variant(), name)
+            if key not in _CLASSES:
+                _CLASSES[key] = build(mi, dr)
+            return _CLASSES[key]
+        get.__doc__ = build.__doc__
+        get.__name__ = build.__name__
+        return get
+    return decorate
+
 #: a wavefront of one lane is Mitsuba resetting the sampler (``mi.render`` calls ``seed(0, 1)`` after
 #: rendering); it is served as pixel (0, 0) of the grid
 RESET_WAVEFRONT = 1
@@ -118,11 +132,9 @@ def check_sample_count(spp) -> int:
     return int(spp)
 
 
+@per_variant("base")
 def screen_sampler_class(mi, dr):
     """The shared base ``mi.Sampler`` subclass for the active variant (cached)."""
-    key = (mi.variant(), "base")
-    if key in _CLASSES:
-        return _CLASSES[key]
 
     jit = dr.is_jit_v(mi.Float)
 
@@ -317,5 +329,4 @@ def screen_sampler_class(mi, dr):
         def __repr__(self):
             return self.to_string()
 
-    _CLASSES[key] = ScreenSpaceSampler
     return ScreenSpaceSampler

@@ -17,7 +17,7 @@ plus the film binding of :mod:`vcsampler.samplers.binding`.
 from __future__ import annotations
 
 from . import hashing, patterns
-from .base import _int_prop, screen_sampler_class
+from .base import _int_prop, per_variant, screen_sampler_class
 
 DEFAULT_SETS = 16
 
@@ -35,11 +35,8 @@ def value_bc(ops, table, n: int, sets: int, rkey, dim, j, pixkey, two_d: bool):
     return x, ops.gather(table, base + 1) + sy
 
 
+@per_variant("bestcandidate")
 def bestcandidate_class(mi, dr):
-    from .base import _CLASSES
-    key = (mi.variant(), "bestcandidate")
-    if key in _CLASSES:
-        return _CLASSES[key]
     Base = screen_sampler_class(mi, dr)
 
     class BestCandidateSampler(Base):
@@ -66,5 +63,4 @@ def bestcandidate_class(mi, dr):
             return value_bc(self._ops, self._tables.bc, self._spp, self.sets, self._rkey, d,
                             self._sample_index(), self._pixkey, True)
 
-    _CLASSES[key] = BestCandidateSampler
     return BestCandidateSampler

@@ -69,7 +69,7 @@ from functools import lru_cache
 import numpy as np
 
 from . import hashing, patterns
-from .base import screen_sampler_class
+from .base import per_variant, screen_sampler_class
 
 PATTERNS = ("lattice", "net", "sobol", "mask", "bestcandidate")
 DEFAULT_PATTERN = "lattice"
@@ -246,11 +246,8 @@ def value_2d(ops, rotation: MaskRotation, base, n: int, rkey, dim, j, mx, my, pi
 
 # ---- the plugin ------------------------------------------------------------------------------------
 
+@per_variant("vcsampler")
 def vcsampler_class(mi, dr):
-    from .base import _CLASSES
-    key = (mi.variant(), "vcsampler")
-    if key in _CLASSES:
-        return _CLASSES[key]
     Base = screen_sampler_class(mi, dr)
 
     class VCSampler(Base):
@@ -314,5 +311,4 @@ def vcsampler_class(mi, dr):
             return (Base.to_string(self)[:-1] + f", pattern={self.pattern!r}, mask={self.mask.shape[0]}x"
                     f"{self.mask.shape[1]} sigma={self.mask.sigma}]")
 
-    _CLASSES[key] = VCSampler
     return VCSampler

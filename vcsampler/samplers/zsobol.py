@@ -32,7 +32,7 @@ from itertools import permutations
 import numpy as np
 
 from . import hashing
-from .base import screen_sampler_class
+from .base import per_variant, screen_sampler_class
 
 #: the 24 permutations of (0, 1, 2, 3), flattened: entry 4 p + d is permutation p applied to digit d
 DIGIT_PERMUTATIONS = np.array(list(permutations(range(4))), dtype=np.uint32).ravel()
@@ -141,11 +141,8 @@ def value_2d(ops, perms, layout, rkey, dim, m):
     return x, y
 
 
+@per_variant("zsobol")
 def zsobol_class(mi, dr):
-    from .base import _CLASSES
-    key = (mi.variant(), "zsobol")
-    if key in _CLASSES:
-        return _CLASSES[key]
     Base = screen_sampler_class(mi, dr)
 
     class ZSobolSampler(Base):
@@ -188,5 +185,4 @@ def zsobol_class(mi, dr):
             self._dim = d + 2
             return value_2d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index())
 
-    _CLASSES[key] = ZSobolSampler
     return ZSobolSampler
