@@ -1,8 +1,8 @@
 #!/usr/bin/env python
 """Benchmark the void-and-cluster generator against a straightforward FFT-per-step implementation.
 
-Prints, in one run, the wall-clock and CPU time of ``vcsampler.void_and_cluster`` for the sizes the
-foundation issue names (128^2 and 512^2 at sigma 1.5, 512^2 at sigma 24) next to the FFT-per-step
+Prints, in one run, the wall-clock and CPU time of ``vcsampler.void_and_cluster`` at 128^2 and 512^2
+(sigma 1.5) and 512^2 at sigma 24, against a time budget for each, next to the FFT-per-step
 method (every energy image recomputed by FFT convolution at every step, as in the paper's Matlab
 code and Peters' generator) on 64^2 and 128^2, with the speed-up as a ratio.  Medians of --repeat
 runs after one warm-up (the numba kernels are compiled and cached on first use).
@@ -17,7 +17,8 @@ import time
 
 import numpy as np
 
-from vcsampler.mask import _toroidal_kernel, initial_pattern, is_permutation, void_and_cluster
+from vcsampler.masks import initial_pattern, is_permutation, void_and_cluster
+from vcsampler.masks.generate import _toroidal_kernel
 
 
 def void_and_cluster_fft(shape, sigma=1.5, seed=0, initial_density=0.1):
@@ -84,7 +85,7 @@ def main(argv=None):
     if not args.skip_wide:
         cases.append(((512, 512), 24.0, 20.0, 1))
     for shape, sigma, target, rep in cases:
-        wall, cpu, ranks = timed(lambda: void_and_cluster(shape, sigma, 0), rep)
+        wall, cpu, ranks = timed(lambda shape=shape, sigma=sigma: void_and_cluster(shape, sigma, 0), rep)
         assert is_permutation(ranks)
         ok = "met" if wall <= target else "MISSED"
         print(f"{f'fast {shape[0]}x{shape[1]} sigma={sigma:g}':<28}{wall:>10.3f}{cpu:>10.3f}{target:>10.2f}  {ok}")
@@ -92,8 +93,8 @@ def main(argv=None):
     print()
     print(f"{'reference vs fast':<28}{'fft s':>10}{'fast s':>10}{'ratio':>10}")
     for shape in ((64, 64), (128, 128)):
-        fwall, _, _ = timed(lambda: void_and_cluster_fft(shape, 1.5, 0), 1)
-        wall, _, _ = timed(lambda: void_and_cluster(shape, 1.5, 0), args.repeat)
+        fwall, _, _ = timed(lambda shape=shape: void_and_cluster_fft(shape, 1.5, 0), 1)
+        wall, _, _ = timed(lambda shape=shape: void_and_cluster(shape, 1.5, 0), args.repeat)
         print(f"{f'{shape[0]}x{shape[1]} sigma=1.5':<28}{fwall:>10.3f}{wall:>10.4f}{fwall / wall:>10.0f}x")
     print("\n(the paper's Matlab took ~6 h = 21600 s for one 512x512 mask)")
 

@@ -1,9 +1,9 @@
-"""Timings of the point-set and analysis functions the issue sets targets for (run on a quiet machine).
+"""Timings of the point-set and analysis functions (run on a quiet machine).
 
     python eval/bench_pointsets.py [--n 52429] [--candidates 3]
 
-Prints one line per measurement: best_candidate (target: 52,429 points <= 2 s), relative_radius on
-52K points (target <= 0.2 s), the direct periodogram and the thresholding functions.
+Prints one line per measurement: best_candidate on 52,429 points (with its work counters),
+relative_radius on 52K points, the direct periodogram and the thresholding functions.
 """
 import argparse
 import time
@@ -11,7 +11,8 @@ import time
 import numpy as np
 
 import vcsampler as vc
-from vcsampler import analysis as A
+from vcsampler.points import DEFAULT_CANDIDATES
+from vcsampler.points import analysis as A
 
 
 def timed(fn, repeat=1):
@@ -26,16 +27,16 @@ def timed(fn, repeat=1):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=52429)
-    ap.add_argument("--candidates", type=float, default=vc.pointsets.DEFAULT_CANDIDATES if hasattr(vc, "pointsets") else 3.0)
+    ap.add_argument("--candidates", type=float, default=DEFAULT_CANDIDATES)
     args = ap.parse_args()
     vc.best_candidate(64)  # compile / load the numba cache
     t, (pts, stats) = timed(lambda: vc.best_candidate(args.n, seed=0, candidates=args.candidates, return_stats=True))
-    print(f"best_candidate n={args.n} m={args.candidates:g}: {t:.2f} s (target 2 s); "
+    print(f"best_candidate n={args.n} m={args.candidates:g}: {t:.2f} s; "
           f"rho = {A.relative_radius(pts):.3f}; per point: " +
           ", ".join(f"{k} {v / args.n:.0f}" for k, v in stats.items()))
     w = vc.white_noise(52429, 0)
     t, _ = timed(lambda: A.relative_radius(w), repeat=3)
-    print(f"relative_radius 52,429 points: {t:.3f} s (target 0.2 s)")
+    print(f"relative_radius 52,429 points: {t:.3f} s")
     t, _ = timed(lambda: A.relative_radius(w, kind="mean"), repeat=3)
     print(f"relative_radius(kind='mean') 52,429 points: {t:.3f} s")
     p = vc.white_noise(4096, 1)

@@ -1,8 +1,8 @@
 """Render-time ratios of the vcsampler plugins over Mitsuba's ``independent`` sampler.
 
-Issue 4's speed target: the Cornell box (``mi.cornell_box()``, 256x256, 64 spp, ``path``) rendered
-with ``vcsampler`` takes at most 1.10x the time of ``independent`` (median of interleaved runs after
-warm-up); the same for ``bestcandidate``.  ``zsobol`` is timed too.
+The Cornell box (``mi.cornell_box()``, 256x256, 64 spp, ``path``) rendered with ``vcsampler``,
+``bestcandidate`` and ``zsobol``, against the time of ``independent`` (median of interleaved runs
+after warm-up).
 
 Each round renders every sampler once, in a rotating order, with a new seed (the kernels are compiled
 once during the warm-up rounds and reused: a new seed changes data, not code).  Times are wall-clock
@@ -150,7 +150,8 @@ def blue_noise(mi, dr, names, n=64) -> int:
             fr, mse, dc = [], [], []
             for seed in range(4):
                 s.seed(seed, n * n * spp)
-                p0 = s.next_2d(); a1 = np.array(s.next_1d()); p2 = s.next_2d(); a3 = np.array(s.next_1d())
+                p0, a1 = s.next_2d(), np.array(s.next_1d())
+                p2, a3 = s.next_2d(), np.array(s.next_1d())
                 x, y, u, v = (np.array(c) for c in (p0.x, p0.y, p2.x, p2.y))
                 f = (np.exp(-((x - .5) ** 2 + (y - .5) ** 2) / 0.1) + a1 ** 2
                      + np.exp(-((u - .3) ** 2 + (v - .6) ** 2) / 0.2) + np.sin(3 * a3))

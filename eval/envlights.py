@@ -1,4 +1,4 @@
-"""Measure dither-array environment light sets against the baselines (issue 6).
+"""Measure dither-array environment light sets against the baselines.
 
 For each map (the harness's ``envmap`` scene sky, and a harder HDR sky with a tiny, very bright sun),
 each method (``dither`` = vcsampler.env_lights at texel centres, ``dither_fp`` = the same with
@@ -53,12 +53,41 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-import vcsampler  # noqa: E402
-from vcsampler import envlight, envmap  # noqa: E402,F401
-# the measurement code lives in vcsampler.envlight_eval (the harness report uses it too)
-from vcsampler.envlight_eval import *  # noqa: E402,F401,F403
-from vcsampler.envlight_eval import (COUNTS, MAPS, harness_convergence, markdown,  # noqa: E402,F401
-                                     run_measurements)
+# the measurement code lives in vcsampler.envlight.measure (the harness report uses it too)
+from vcsampler.envlight.measure import COUNTS, markdown, run_measurements  # noqa: E402
+from vcsampler.harness import entries, runner  # noqa: E402
+from vcsampler.io import write_text  # noqa: E402
+
+
+def harness_convergence(size: int, spp, seeds: int, ref_spp: int, cache: Path, log) -> str:
+    """The harness's convergence numbers for its ``envmap`` scene (emitter sampling through Mitsuba's
+    envmap warp, 2D samples from each sampler): mean MSE over seeds per sampler and spp, as markdown."""
+    cfg = runner.EvalConfig(scenes=("envmap",), samplers=tuple(entries.default_entries()), spp=tuple(spp),
+                            seeds=seeds, size=size, ref_spp=ref_spp, out=str(cache / "out"), cache=str(cache),
+                            progress=False)
+    t0 = time.perf_counter()
+    data = runner.run(cfg)
+    log(f"harness envmap scene: {len(data['records'])} renders in {time.perf_counter() - t0:.1f} s")
+    table: dict = {}
+    for r in data["records"]:
+        table.setdefault(r["sampler"], {}).setdefault(r["spp"], []).append(r["mse"])
+    counts = sorted({n for v in table.values() for n in v})
+    out = [f"Harness `envmap` scene ({size}x{size}, Mitsuba `direct` integrator, one envmap emitter sample + "
+           f"one BSDF sample per spp, reference {ref_spp} spp): mean MSE over {seeds} seeds "
+           "(ratio to `independent` in brackets).", "",
+           "| sampler | " + " | ".join(f"{n} spp" for n in counts) + " |", "|---|" + "---:|" * len(counts)]
+    base = table.get("independent", {})
+    for name, row in table.items():
+        cells = []
+        for n in counts:
+            if n not in row:
+                cells.append("-")
+                continue
+            m = float(np.mean(row[n]))
+            ratio = f" ({m / float(np.mean(base[n])):.2f})" if n in base else ""
+            cells.append(f"{m:.3g}{ratio}")
+        out.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
 
 
 def main(argv=None) -> int:
@@ -99,12 +128,10 @@ def main(argv=None) -> int:
         md += "\n" + harness_md
     print()
     print(md)
-    from vcsampler.mask import _atomic_write
     if args.json:
-        _atomic_write(args.json, lambda tmp: Path(tmp).write_text(json.dumps({"meta": meta, "maps": results,
-                                                                                "harness": harness_md}, indent=1)))
+        write_text(args.json, json.dumps({"meta": meta, "maps": results, "harness": harness_md}, indent=1))
     if args.markdown:
-        _atomic_write(args.markdown, lambda tmp: Path(tmp).write_text(md))
+        write_text(args.markdown, md)
     log(f"total {meta['total_time_s']:.1f} s")
     return 0
 

@@ -1,4 +1,4 @@
-"""Run the sampler battery (``vcsampler check``) on every sampler and print the numbers of issue 7.
+"""Run the sampler battery (``vcsampler check``) on every sampler and print docs/check.md's numbers.
 
 Usage: ``python scripts/check_samplers.py [--samplers a,b,...] [--seeds 200] [--out DIR]``
 
@@ -24,13 +24,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-BUILTIN = ["independent", "stratified", "ldsampler", "multijitter", "orthogonal"]
-OURS = ["vcsampler", "bestcandidate", "zsobol"]
+from vcsampler.samplers import BUILTIN, PLUGINS  # noqa: E402
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samplers", default=",".join(BUILTIN + OURS))
+    ap.add_argument("--samplers", default=",".join((*BUILTIN, *PLUGINS)))
     ap.add_argument("--seeds", type=int, default=200)
     ap.add_argument("--spp", type=int, default=16)
     ap.add_argument("--dims", type=int, default=16)

@@ -1,4 +1,18 @@
-"""Shared test setup: a mask cache inside the checkout (reused across runs), a safe Mitsuba variant."""
+"""Shared test setup: a mask cache inside the checkout, the Mitsuba variant fixtures, shared helpers.
+
+Fixtures
+--------
+``mi_variant``   the variant the tests render with (``llvm_ad_rgb`` when LLVM >= 17, else ``scalar_rgb``)
+``jit_variant``  the same, skipping the test in a scalar variant (for code that draws wavefronts)
+``mi``           the ``mitsuba`` module with the project's sampler plugins registered
+``vs``           ``vcsampler.samplers``
+``error_chain``  ``error_chain(exc)``: the messages of an exception and its causes
+``position_scene``  ``position_scene(mi, w, h, spp, ...)``: a scene whose AOV image is each pixel's
+                 mean sample position (see :func:`_position_scene`)
+
+Tests marked ``slow`` run the evaluation harness, the paper reproduction or the sampler battery end
+to end; ``pytest -m "not slow"`` leaves them out.
+"""
 import os
 from pathlib import Path
 
@@ -13,3 +27,72 @@ def mi_variant():
     """The Mitsuba variant tests render with (``llvm_ad_rgb`` when LLVM >= 17, else ``scalar_rgb``)."""
     import vcsampler
     return vcsampler.variant()
+
+
+@pytest.fixture(scope="session")
+def jit_variant(mi_variant):
+    """The wavefront variant of the session; skips the test where only a scalar variant runs."""
+    if not (mi_variant.startswith("llvm_") or mi_variant.startswith("cuda_")):
+        pytest.skip(f"the test draws wavefronts; variant {mi_variant} is scalar")
+    return mi_variant
+
+
+@pytest.fixture(scope="session")
+def mi(mi_variant):
+    """``mitsuba`` in the session's variant, with the project's sampler plugins registered."""
+    import mitsuba
+
+    import vcsampler.samplers
+    vcsampler.samplers.register()
+    return mitsuba
+
+
+@pytest.fixture(scope="session")
+def vs(mi):
+    """``vcsampler.samplers`` (registered for the session's variant)."""
+    import vcsampler.samplers
+    return vcsampler.samplers
+
+
+def _error_chain(exc) -> str:
+    """Messages of an exception and its causes (mi.render wraps a plugin's error in its own)."""
+    out = []
+    while exc is not None:
+        out.append(str(exc))
+        exc = exc.__cause__ or exc.__context__
+    return " | ".join(out)
+
+
+@pytest.fixture(scope="session")
+def error_chain():
+    return _error_chain
+
+
+def _position_scene(mi, w, h, spp, sampler="vcsampler", spp_pass=None, crop=None, border=False,
+                    rfilter="box", seed=0):
+    """A scene dict whose ``aov`` image is the mean world position of each pixel's samples.
+
+    An orthographic camera looks at a plane filling the view, so the position is affine in the film
+    coordinate of the sample: the image shows where the sampler put each pixel's samples.
+    ``spp_pass``: the integrator's ``samples_per_pass``; ``crop``: ``(x, y, w, h)`` of a film crop;
+    ``border``: the film's ``sample_border``.
+    """
+    film = {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": rfilter},
+            "pixel_format": "rgb", "sample_border": border}
+    if crop:
+        film.update(crop_offset_x=crop[0], crop_offset_y=crop[1], crop_width=crop[2], crop_height=crop[3])
+    integ = {"type": "aov", "aovs": "pp:position"}
+    if spp_pass:
+        integ["samples_per_pass"] = spp_pass
+    T = mi.ScalarTransform4f
+    return {"type": "scene", "integrator": integ,
+            "sensor": {"type": "orthographic",
+                       "to_world": T().look_at(origin=[0, 0, 1], target=[0, 0, 0], up=[0, 1, 0]),
+                       "film": film, "sampler": {"type": sampler, "sample_count": spp, "seed": seed,
+                                                 **({"mask_size": 64} if sampler == "vcsampler" else {})}},
+            "plane": {"type": "rectangle", "to_world": T().scale([10, 10, 1])}}
+
+
+@pytest.fixture(scope="session")
+def position_scene():
+    return _position_scene

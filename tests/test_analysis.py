@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import vcsampler as vc
-from vcsampler import analysis as A
+from vcsampler.points import analysis as A
 
 
 def _hex_lattice(nx=26, ny=30):

@@ -12,6 +12,7 @@ import pytest
 
 from vcsampler import check
 from vcsampler.check import FAIL, INFO, PASS
+from vcsampler.points.sobol import sobol_02
 
 
 def _by(results, family, subject=None):
@@ -54,11 +55,11 @@ def test_seed_t_test_zero_spread():
 def test_l2_star_matches_iid_expectation_and_02_reference():
     rng = np.random.default_rng(3)
     n = 16
-    t2 = check.l2_star_discrepancy_sq(rng.random((20000, n, 2)))
+    disc2 = check.l2_star_discrepancy_sq(rng.random((20000, n, 2)))
     # mean of 20000 values with relative sd ~ 0.8: relative SE ~ 0.006; 3 % is 5 SE
-    assert t2.mean() == pytest.approx(check.l2_star_iid_expectation(n), rel=0.03)
+    assert disc2.mean() == pytest.approx(check.l2_star_iid_expectation(n), rel=0.03)
     # the (0,2)-sequence's first 16 points form a (0,4,2)-net: one point per elementary interval
-    pts = check.sequence_02(16).astype(np.float64) / 2 ** 32
+    pts = sobol_02(16).astype(np.float64) / 2 ** 32
     for kx in range(5):
         cx = np.floor(pts[:, 0] * 2 ** kx).astype(int)
         cy = np.floor(pts[:, 1] * 2 ** (4 - kx)).astype(int)
@@ -71,6 +72,9 @@ def test_l2_star_matches_iid_expectation_and_02_reference():
     assert f2.mean() == pytest.approx(1 / n, rel=0.03)
     y = rng.random((3, n, 2))
     np.testing.assert_allclose(check.diaphony_sq((y + [0.3, 0.71]) % 1.0), check.diaphony_sq(y), rtol=1e-4)
+    # the battery's float32 pair terms agree with float64 to ~1e-6, and blocks of rows give the same sums
+    np.testing.assert_allclose(check.diaphony_sq(y, dtype=np.float32), check.diaphony_sq(y), rtol=1e-5)
+    np.testing.assert_allclose(check.diaphony_sq(y, chunk=5 * n), check.diaphony_sq(y), rtol=1e-12)
     # Warnock's formula against a brute-force integral for one small set
     x = rng.random((5, 2))
     g = (np.arange(400) + 0.5) / 400
@@ -251,13 +255,7 @@ def test_report_tables_and_json(tmp_path):
 
 # ---- Mitsuba glue ---------------------------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def jit_variant(mi_variant):
-    if not (mi_variant.startswith("llvm_") or mi_variant.startswith("cuda_")):
-        pytest.skip(f"the battery draws wavefronts; variant {mi_variant} is scalar")
-    return mi_variant
-
-
+@pytest.mark.slow
 def test_known_answer_stratified_pair_0_2(jit_variant):
     """Mitsuba 3.9.1's stratified at 16 spp, 8x8: E[1(u0<1/2)1(u2<1/2)] ~ 0.26; independent/ldsampler ~ 0.25.
 
@@ -266,7 +264,7 @@ def test_known_answer_stratified_pair_0_2(jit_variant):
     at alpha 0.001), and 9 SE above the 0.005 effect threshold: power ~ 1 (scripts/check_samplers.py
     prints the computed power).
     """
-    from vcsampler.check_draw import check_sampler
+    from vcsampler.check import check_sampler
     reps = {n: check_sampler(n, spp=16, dims=16, seeds=40, width=8, height=8)
             for n in ("stratified", "independent", "ldsampler")}
     s = _by(reps["stratified"].results, "pair-quadrant", "dims 0,2")[0]
@@ -322,7 +320,7 @@ def test_contract_checks_detect_literal_seed_and_bad_clone(jit_variant):
     import drjit as dr
     import mitsuba as mi
 
-    from vcsampler.check_draw import check_sampler_object
+    from vcsampler.check import check_sampler_object
     kw = dict(spp=4, dims=4, seeds=6, width=4, height=4)
     good = check_sampler_object(_TeaSampler(mi, dr, opaque=True), **kw)
     assert _by(good.results, "recompile")[0].status == PASS
@@ -336,6 +334,7 @@ def test_contract_checks_detect_literal_seed_and_bad_clone(jit_variant):
     assert cl.status == FAIL and "mid-stream" in cl.note
 
 
+@pytest.mark.slow
 def test_cli_exit_status_and_json(jit_variant, tmp_path, capsys):
     from vcsampler.cli import main
     out = tmp_path / "res.json"

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from vcsampler.cli import main
-from vcsampler.mask import load_mask, void_and_cluster
+from vcsampler.masks import load_mask, void_and_cluster
 
 
 def test_mask_command_writes_exr_and_plot(tmp_path, capsys):

@@ -1,10 +1,10 @@
-"""Dither-array environment light sets (issue 6): exact inclusion, Horvitz-Thompson weights, baselines."""
+"""Dither-array environment light sets: exact inclusion, Horvitz-Thompson weights, baselines."""
 import numpy as np
 import pytest
 
 from vcsampler import envlight as L
-from vcsampler import envmap as E
-from vcsampler.mask import cached_mask
+from vcsampler.envlight import envmap as E
+from vcsampler.masks import cached_mask
 
 
 @pytest.fixture(scope="module")

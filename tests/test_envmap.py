@@ -2,8 +2,7 @@
 import numpy as np
 import pytest
 
-from vcsampler import envmap as E
-
+from vcsampler.envlight import envmap as E
 
 # ---------------------------------------------------------------- geometry
 

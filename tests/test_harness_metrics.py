@@ -137,7 +137,7 @@ def test_entries_parse():
 
 
 def test_cli_entry_list_splitting():
-    from vcsampler.commands.evaluate import _int_list, _names
+    from vcsampler.cli.evaluate import _int_list, _names
     assert _names("independent,vcsampler:pattern=mask,mask_size=64,zsobol") == [
         "independent", "vcsampler:pattern=mask,mask_size=64", "zsobol"]
     assert _names("vcsampler:sigma=1.9,vcsampler:mask_size=64") == ["vcsampler:sigma=1.9", "vcsampler:mask_size=64"]

@@ -49,7 +49,7 @@ def test_scene_argument_checks(mi_variant, assets):
 def test_code_tag_keys_the_cache(mi_variant):
     import mitsuba as mi
     assert entries.code_tag("independent") == f"mi{mi.__version__}"
-    peer = entries.code_tag("vcsampler:pattern=mask")
+    peer = entries.code_tag("vcsampler:pattern=net")
     assert peer.startswith(f"mi{mi.__version__}-") and len(peer.split("-")[-1]) == 10
     assert entries.code_tag("zsobol") == peer  # one hash of the plugin sources for all project plugins
 
@@ -66,6 +66,7 @@ def _cfg(tmp_path, jobs=1, seeds=2, samplers=("independent", "stratified")):
                              cache=str(tmp_path / "cache"), jobs=jobs, progress=False)
 
 
+@pytest.mark.slow
 def test_run_resume_report(mi_variant, tmp_path):
     cfg = _cfg(tmp_path)
     data = runner.run(cfg)
@@ -81,7 +82,8 @@ def test_run_resume_report(mi_variant, tmp_path):
     # a second run renders nothing and gives the same numbers
     again = runner.run(cfg)
     assert again["rendered"] == 0
-    key = lambda r: (r["scene"], r["sampler"], r["spp"], r["seed"])
+    def key(r):
+        return r["scene"], r["sampler"], r["spp"], r["seed"]
     assert sorted((key(r), r["mse"]) for r in again["records"]) == sorted((key(r), r["mse"]) for r in data["records"])
     # one more seed renders only the new seed
     more = runner.run(runner.EvalConfig(**{**cfg.__dict__, "seeds": 3}))
@@ -97,11 +99,13 @@ def test_run_resume_report(mi_variant, tmp_path):
     assert len(rows) == 30 and {"mse", "mse_blur1", "gain_blur1", "lowfreq", "time_s"} <= set(rows[0])
 
 
+@pytest.mark.slow
 def test_render_is_deterministic_across_processes(mi_variant, tmp_path):
     """Two spawned workers give the same measurements as the single-process run of the same seeds."""
     a = runner.run(_cfg(tmp_path / "a", samplers=("stratified",), seeds=1))
     b = runner.run(_cfg(tmp_path / "b", jobs=2, samplers=("stratified",), seeds=1))
-    key = lambda r: (r["scene"], r["sampler"], r["spp"], r["seed"])
+    def key(r):
+        return r["scene"], r["sampler"], r["spp"], r["seed"]
     ma = {key(r): r["mse"] for r in a["records"]}
     mb = {key(r): r["mse"] for r in b["records"]}
     assert ma.keys() == mb.keys()
@@ -109,7 +113,7 @@ def test_render_is_deterministic_across_processes(mi_variant, tmp_path):
         assert mb[k] == pytest.approx(ma[k], rel=1e-4)
 
 
-def test_verdict_and_targets_logic():
+def test_verdict_and_criteria_logic():
     """Synthetic summary: 'vcsampler' wins the blurred MSE at low spp, loses to ldsampler in MSE."""
     summ = {}
     cfg = {"scenes": ["s"], "spp": [1, 4, 16, 64, 256]}
@@ -132,13 +136,13 @@ def test_verdict_and_targets_logic():
     val, exact = report.value_at(summ, "s", "stratified", "mse", 4)
     assert not exact and val == pytest.approx(math.exp(math.log(1.0) + math.log(4) / math.log(9)
                                                        * (math.log(0.5 / 9) - math.log(1.0))))
-    t = report.targets(summ, cfg, ["independent", "vcsampler", "zsobol", "ldsampler", "stratified"])
-    t1 = [r for r in t if r["target"] == "T1"]
-    t2 = [r for r in t if r["target"] == "T2"]
-    assert [r["spp"] for r in t1] == [1, 4, 16] and all(r["met"] for r in t1)
-    assert [r["spp"] for r in t2] == [4, 16, 64, 256]
+    rows = report.criteria(summ, cfg, ["independent", "vcsampler", "zsobol", "ldsampler", "stratified"])
+    blur = [r for r in rows if r["criterion"] == "blur_low"]
+    mse = [r for r in rows if r["criterion"] == "mse_4up"]
+    assert [r["spp"] for r in blur] == [1, 4, 16] and all(r["met"] for r in blur)
+    assert [r["spp"] for r in mse] == [4, 16, 64, 256]
     # ldsampler's MSE falls faster: at 256 spp vcsampler is far more than 15 % above it
-    assert not t2[-1]["met"] and t2[-1]["vs_ldsampler"] > 1.15
+    assert not mse[-1]["met"] and mse[-1]["vs_ldsampler"] > 1.15
     rank = {r["sampler"]: r for r in report.ranking(summ, cfg, ["independent", "vcsampler", "stratified"])}
     assert rank["independent"]["blur_low"] == pytest.approx(1.0)
     # vcsampler's blurred MSE is 0.05 x independent's at every count; all are ranked on the points

@@ -4,7 +4,9 @@ import math
 import os
 import re
 
-from vcsampler.harness import report, runner, sections
+import pytest
+
+from vcsampler.harness import pipeline, runner, sections
 
 SAMPLERS = ("independent", "stratified")
 BATTERY_SEEDS = 8          # tiny: only the table's shape and its agreement with check_sampler are tested
@@ -22,16 +24,16 @@ def _table(sec):
     return [[c.strip() for c in ln.strip("|").split("|")] for ln in rows if not set(ln) <= set("|-: ")]
 
 
+@pytest.mark.slow
 def test_report_has_battery_and_envlight_sections(mi_variant, tmp_path):
-    from vcsampler import envlight_eval
-    from vcsampler.check import BatteryReport, summary_markdown
-    from vcsampler.check_draw import check_sampler
+    from vcsampler.check import BatteryReport, check_sampler, summary_markdown
+    from vcsampler.envlight import measure
     cfg = runner.EvalConfig(scenes=("envmap",), samplers=SAMPLERS, spp=(1, 4), seeds=2, size=16, ref_spp=64,
                             out=str(tmp_path / "out"), cache=str(tmp_path / "cache"), jobs=2, progress=False,
                             battery=True, envlights=True,
                             extra={"battery_seeds": BATTERY_SEEDS, "envlight_settings": ENV})
-    data = runner.run(cfg)
-    text = report.write_report(data, cfg.out).read_text()
+    data, path = pipeline.evaluate(cfg)
+    text = path.read_text()
 
     # battery: a row per test family, a column per evaluated sampler, equal to check_sampler run here
     sec = _section(text, "## Sampler test battery")
@@ -47,10 +49,10 @@ def test_report_has_battery_and_envlight_sections(mi_variant, tmp_path):
     # env lights: the numbers of the section are those of the library function called directly
     sec = _section(text, "## Environment lighting")
     assert "section above" in sec
-    results, _ = envlight_eval.run_measurements(ENV["size"], ENV["seeds"], ENV["mc_spp"], ENV["counts"])
-    rows = [r for r in _table(sec) if r[0] in envlight_eval.MAPS]
+    results, _ = measure.run_measurements(ENV["size"], ENV["seeds"], ENV["mc_spp"], ENV["counts"])
+    rows = [r for r in _table(sec) if r[0] in measure.MAPS]
     assert len(rows) == len(results) * len(ENV["counts"])
-    labels = [v[0] for v in envlight_eval.VARIANTS]
+    labels = [v[0] for v in measure.VARIANTS]
     want = {(res["map"], r["count"], r["method"]): r["rmse_ref"] for res in results for r in res["rows"]}
     for row in rows:
         for m, cell in zip(labels, row[2:]):
@@ -83,7 +85,7 @@ def test_a_crashing_task_does_not_kill_the_others():
     # os._exit kills its worker (as a segfaulting sampler would); the others still give results
     tasks = {"crash": (os._exit, (3,)), "a": (math.sqrt, (4.0,)), "b": (math.sqrt, (9.0,)),
              "err": (math.sqrt, (-1.0,))}
-    done, errors = sections._run_isolated(tasks, 2)
+    done, errors = sections.run_isolated(tasks, 2)
     assert done == {"a": 2.0, "b": 3.0}
     assert set(errors) == {"crash", "err"}
     assert "died" in errors["crash"] and re.search("ValueError", errors["err"])
@@ -92,7 +94,6 @@ def test_a_crashing_task_does_not_kill_the_others():
 def test_settings_checks():
     assert sections.battery_seeds(True) == 60 and sections.battery_seeds(False) == 200
     assert sections.envlight_settings(False)["size"] == 96
-    import pytest
     with pytest.raises(ValueError, match="battery seeds"):
         sections.battery_seeds(True, 1)
     with pytest.raises(ValueError, match="unknown keys"):
@@ -101,7 +102,8 @@ def test_settings_checks():
 
 def test_cli_switches(mi_variant, tmp_path):
     import argparse
-    from vcsampler.commands import evaluate
+
+    from vcsampler.cli import evaluate
     p = argparse.ArgumentParser()
     evaluate.add_arguments(p)
     base = ["-o", str(tmp_path), "--scenes", "envmap", "--samplers", "independent", "-j", "1"]

@@ -6,9 +6,20 @@ import os
 import numpy as np
 import pytest
 
-from vcsampler import mask as vm
-from vcsampler.mask import (MaskFileError, RankMask, cached_mask, initial_pattern, is_permutation, load_mask,
-                            save_mask, thresholds, void_and_cluster, void_and_cluster_reference)
+from vcsampler import masks as vm
+from vcsampler.masks import (
+    MaskFileError,
+    RankMask,
+    cached_mask,
+    initial_pattern,
+    is_permutation,
+    load_mask,
+    save_mask,
+    thresholds,
+    void_and_cluster,
+    void_and_cluster_reference,
+)
+from vcsampler.masks.generate import _toroidal_kernel
 
 
 @pytest.mark.parametrize("shape", [2, (2, 3), (3, 5), 16, (24, 40), (40, 24), 64])
@@ -39,7 +50,7 @@ def test_rolling_the_initial_pattern_rolls_the_ranks(shift):
 # exactness: replay the ranking with energies summed directly over all pairs of the torus
 
 def _pair_kernel(m, n, sigma):
-    k = vm._toroidal_kernel(m, n, sigma)
+    k = _toroidal_kernel(m, n, sigma)
     yy, xx = np.divmod(np.arange(m * n), n)
     pair = k[(yy[:, None] - yy[None, :]) % m, (xx[:, None] - xx[None, :]) % n]
     np.fill_diagonal(pair, 0.0)

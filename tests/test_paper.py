@@ -1,4 +1,4 @@
-"""The reproduction pipeline end to end on a small mask (the 512^2 run is eval/paper.py)."""
+"""The reproduction pipeline end to end on a small mask (the 512^2 run is ``vcsampler paper``)."""
 import re
 
 import numpy as np
@@ -6,8 +6,8 @@ import pytest
 
 import vcsampler as vc
 from vcsampler import paper
-from vcsampler.analysis import relative_radius
 from vcsampler.cli import main
+from vcsampler.points import relative_radius
 
 
 @pytest.fixture(scope="module")
@@ -17,6 +17,7 @@ def small_run(tmp_path_factory):
     return out, paper.reproduce(out, cfg, log=lambda *a: None)
 
 
+@pytest.mark.slow
 def test_files_written(small_run):
     out, res = small_run
     names = sorted(p.name for p in out.iterdir())
@@ -31,6 +32,7 @@ def test_counts_keep_the_papers_densities():
     assert c == (16, 64, 205, 410, 819)
 
 
+@pytest.mark.slow
 def test_report_numbers_are_computed(small_run):
     out, res = small_run
     text = (out / "report.md").read_text()
@@ -47,9 +49,10 @@ def test_report_numbers_are_computed(small_run):
     assert "[0.42]" in text and "Differences from the paper" in text
 
 
+@pytest.mark.slow
 def test_adaptive_figures_track_importance(small_run):
     _, res = small_run
-    for scale, v in res["figures"]["figure3"].items():
+    for v in res["figures"]["figure3"].values():
         # thresholding is exact per constant tile; the ramp varies inside a tile, and at 1/64 of a
         # 16 x 64 image only ~16 samples remain, so allow 2 % plus two samples
         assert abs(v["count"] - v["expected"]) <= 0.02 * v["expected"] + 2

@@ -3,8 +3,7 @@ import numpy as np
 import pytest
 
 import vcsampler as vc
-from vcsampler import pointsets
-from vcsampler.analysis import relative_radius
+from vcsampler.points import relative_radius
 
 
 def _perm(shape, seed=0):
@@ -190,7 +189,7 @@ def test_pruned_kernel_has_the_distribution_of_one_by_one_candidates():
     # start; direct_max huge: every candidate drawn) and compare the mean winner distance over
     # 30 seeds x 120 steps.  Measured: 0.7725 vs 0.7733 with sd 0.0006 per mean; the bound is ~4 sd
     # of the difference and far below the effect of a rule change (m = 1 vs 3 moves it by ~0.02).
-    from vcsampler._bestcandidate import best_candidate_kernel
+    from vcsampler.points.bestcandidate_kernel import best_candidate_kernel
     n, k0 = 240, 120
     means = {}
     for direct_max in (0, 10 ** 9):

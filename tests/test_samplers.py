@@ -1,4 +1,4 @@
-"""The Mitsuba sampler plugins (issue 4): contract, pixel mapping, unbiasedness, blue noise, bad input.
+"""The Mitsuba sampler plugins: contract, pixel mapping, unbiasedness, blue noise, bad input.
 
 Runs in the session's variant (``llvm_ad_rgb`` here); the scalar subset is in test_samplers_scalar.py.
 Films are small (8x8 .. 64x64) and sample counts low, so that the whole file takes ~30 s.
@@ -11,34 +11,11 @@ import pytest
 SAMPLERS = ["vcsampler", "bestcandidate", "zsobol"]
 
 
-@pytest.fixture(scope="module")
-def mi(mi_variant):
-    import mitsuba
-    import vcsampler.samplers as vs
-    vs.register()
-    return mitsuba
-
-
-@pytest.fixture(scope="module")
-def vs(mi):
-    import vcsampler.samplers
-    return vcsampler.samplers
-
-
 def _sampler(mi, name, spp, w=1, h=1, **extra):
     d = {"type": name, "sample_count": spp, "film_width": w, "film_height": h}
     d.update({k: v for k, v in extra.items()
               if name == "vcsampler" or k not in ("mask_size", "mask", "pattern", "sigma")})
     return mi.load_dict(d)
-
-
-def _chain(exc) -> str:
-    """Messages of an exception and its causes (mi.render wraps a plugin's error in its own)."""
-    out = []
-    while exc is not None:
-        out.append(str(exc))
-        exc = exc.__cause__ or exc.__context__
-    return " | ".join(out)
 
 
 def _np(x):
@@ -47,7 +24,7 @@ def _np(x):
 
 # ---- registration and API -----------------------------------------------------------------------
 
-def test_import_registers_and_xml_one_line(mi, vs, tmp_path):
+def test_import_registers_and_xml_one_line(mi, vs, tmp_path, error_chain):
     import vcsampler
     assert vcsampler.register is vs.register and vcsampler.bind is vs.bind
     assert set(vs.register()) == {"vcsampler", "bestcandidate", "zsobol"}
@@ -56,20 +33,20 @@ def test_import_registers_and_xml_one_line(mi, vs, tmp_path):
       <sensor type="perspective">
         <film type="hdrfilm"><integer name="width" value="9"/><integer name="height" value="7"/></film>
         <sampler type="vcsampler"><integer name="sample_count" value="3"/>
-          <integer name="mask_size" value="64"/><string name="pattern" value="mask"/></sampler>
+          <integer name="mask_size" value="64"/><string name="pattern" value="lattice"/></sampler>
       </sensor>
       <integrator type="path"/><shape type="sphere"/><emitter type="constant"/>
     </scene>""")
     scene = vs.load_file(xml)
     s = scene.sensors()[0].sampler()
-    assert s.film_grid.width == 9 and s.film_grid.height == 7 and s.pattern == "mask"
+    assert s.film_grid.width == 9 and s.film_grid.height == 7 and s.pattern == "lattice"
     img = _np(mi.render(scene))
     assert img.shape == (7, 9, 3) and np.isfinite(img).all()
     # plain mi.load_file leaves it unbound -> clear error at seed(), no render with a wrong mapping
     plain = mi.load_file(str(xml))
     with pytest.raises(Exception) as err:
         mi.render(plain)
-    assert "does not know the film" in _chain(err.value)
+    assert "does not know the film" in error_chain(err.value)
     vs.bind(plain)
     assert np.allclose(_np(mi.render(plain)), img)
 
@@ -98,8 +75,7 @@ def test_one_pixel_histograms_uniform_wavefront(mi, name):
 def test_vcsampler_pixel_is_stratified(mi):
     """vcsampler: each 1D dimension puts exactly one of the n samples in each stratum [i/n, (i+1)/n)
     (the rotation stays inside the stratum); the default 'lattice' 2D set is a shifted rank-1 lattice,
-    so both of its projections are stratified the same way; the 'sobol' set is a rotated (0,4,2)-net
-    (at most 4 points in a 1/4 x 1/4 cell)."""
+    so both of its projections are stratified the same way."""
     for spp in (16, 7):
         s = _sampler(mi, "vcsampler", spp, mask_size=64)
         s.seed(1, spp)
@@ -109,19 +85,14 @@ def test_vcsampler_pixel_is_stratified(mi):
             p = s.next_2d()
             for c in (_np(p.x), _np(p.y)):
                 assert sorted(np.floor(c * spp).astype(int).tolist()) == list(range(spp))
-    s = _sampler(mi, "vcsampler", 16, mask_size=64, pattern="sobol")
-    s.seed(2, 16)
-    p = s.next_2d()
-    cells = np.floor(_np(p.x) * 4).astype(int) * 4 + np.floor(_np(p.y) * 4).astype(int)
-    assert np.bincount(cells, minlength=16).max() <= 4
 
 
 @pytest.mark.parametrize("name,mask_size", [(n, 64) for n in SAMPLERS] + [("vcsampler", 48)])
 def test_marginal_uniform_over_seeds(mi, name, mask_size):
     """Fixed pixels, samples and dimension over 64 seeds (1536 values) are uniform on [0, 1)
     (rotation uniformity; mask_size 48 takes the non-power-of-two shift and jitter path)."""
-    from scipy import stats
     import drjit as dr
+    from scipy import stats
     vals = []
     s = _sampler(mi, name, 4, 3, 2, mask_size=mask_size)
     for seed in range(64):
@@ -188,61 +159,11 @@ def test_reseed_does_not_recompile(mi, name):
 
 # ---- pixel mapping -------------------------------------------------------------------------------
 
-def _vc_only(name):
-    return {}
-
-
-def _position_scene(mi, w, h, spp, sampler="vcsampler", spp_pass=None, crop=None, border=False,
-                    rfilter="box", seed=0):
-    film = {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": rfilter},
-            "pixel_format": "rgb", "sample_border": border}
-    if crop:
-        film.update(crop_offset_x=crop[0], crop_offset_y=crop[1], crop_width=crop[2], crop_height=crop[3])
-    integ = {"type": "aov", "aovs": "pp:position"}
-    if spp_pass:
-        integ["samples_per_pass"] = spp_pass
-    T = mi.ScalarTransform4f
-    return {"type": "scene", "integrator": integ,
-            "sensor": {"type": "orthographic", "to_world": T().look_at(origin=[0, 0, 1], target=[0, 0, 0], up=[0, 1, 0]),
-                       "film": film, "sampler": {"type": sampler, "sample_count": spp, "seed": seed,
-                                                 **({"mask_size": 64} if sampler == "vcsampler" else {})}},
-            "plane": {"type": "rectangle", "to_world": T().scale([10, 10, 1])}}
-
-
-def _test_ops(mi, NumpyOps):
-    """NumpyOps whose non-power-of-two permutation runs vectorised in the active (wavefront) variant."""
-    ops = NumpyOps(mi)
-    scalar_permute = ops.permute
-
-    def permute(j, n, seed):
-        if n & (n - 1) == 0:
-            return scalar_permute(j, n, seed)
-        j, seed = np.broadcast_arrays(np.asarray(j, np.uint32), np.asarray(seed, np.uint32))
-        return np.array(mi.permute_kensler(mi.UInt32(j.ravel()), n, mi.UInt32(seed.ravel())), np.uint32)
-    ops.permute = permute
-    return ops
-
-
-def _expected_offsets(mi, sampler, ax, ay, spp, render_seed=0):
-    """Mean pixel-sample offset (dimension 0) of film pixels (ax, ay), computed from the pixel
-    coordinates with the numpy arithmetic -- independent of Mitsuba's lane layout."""
-    from vcsampler.samplers import hashing
-    from vcsampler.samplers.base import NumpyOps
-    from vcsampler.samplers.vcsampler import MaskRotation, rotation_table, value_2d
-    ops = _test_ops(mi, NumpyOps)
-    rows, cols = sampler.mask.shape
-    rot = MaskRotation(ops, rotation_table(sampler.mask.ranks), rows, cols)
-    base = np.ascontiguousarray(np.asarray(sampler._base if spp > 1 else [sampler._base]), np.uint32).ravel()
-    ax, ay = np.repeat(ax.ravel(), spp), np.repeat(ay.ravel(), spp)
-    j = hashing.u32(np.tile(np.arange(spp), ax.size // spp))
-    key = hashing.combine_int(hashing.mix32_int(sampler._base_seed), render_seed)
-    rkey = hashing.u32([hashing.combine_int(key, 0)])
-    axu, ayu = hashing.u32(ax), hashing.u32(ay)
-    pixkey = hashing.combine(hashing.mix32(axu), ayu)
-    vx, vy = value_2d(ops, rot, base, spp, rkey, hashing.u32([0]), j, hashing.u32(ax % cols),
-                      hashing.u32(ay % rows), pixkey, sampler._basis)
-    fx, fy = ops.to_float(vx).astype(np.float64), ops.to_float(vy).astype(np.float64)
-    return fx.reshape(-1, spp).mean(1), fy.reshape(-1, spp).mean(1)
+def _expected_offsets(sampler, ax, ay, spp, render_seed=0):
+    """Mean pixel-sample offset (dimension 0) of film pixels (ax, ay), from the sampler's values at
+    those pixel coordinates (``values_2d``) -- independent of Mitsuba's lane layout."""
+    fx, fy = sampler.values_2d(ax.ravel()[:, None], ay.ravel()[:, None], np.arange(spp)[None, :], 0, render_seed)
+    return fx.mean(1), fy.mean(1)
 
 
 def _check_positions(img, ax, ay, ox, oy):
@@ -259,7 +180,7 @@ def _check_positions(img, ax, ay, ox, oy):
 
 
 @pytest.mark.parametrize("case", ["single", "passes", "npot", "crop"])
-def test_pixel_mapping_exact(mi, vs, case):
+def test_pixel_mapping_exact(mi, vs, position_scene, case):
     w, h, spp = 12, 10, 4
     kw = {}
     if case == "passes":
@@ -268,29 +189,27 @@ def test_pixel_mapping_exact(mi, vs, case):
         spp = 3
     if case == "crop":
         kw["crop"] = (3, 2, 7, 5)
-    scene = vs.load_dict(_position_scene(mi, w, h, spp, seed=3, **kw))
+    scene = vs.load_dict(position_scene(mi, w, h, spp, seed=3, **kw))
     img = _np(mi.render(scene, seed=2))
     sampler = scene.sensors()[0].sampler()
     cx, cy = (kw["crop"][0], kw["crop"][1]) if "crop" in kw else (0, 0)
     hh, ww = img.shape[:2]
     ay, ax = np.mgrid[cy:cy + hh, cx:cx + ww]
-    ox, oy = _expected_offsets(mi, sampler, ax, ay, spp, render_seed=2)
+    ox, oy = _expected_offsets(sampler, ax, ay, spp, render_seed=2)
     _check_positions(img, ax, ay, ox, oy)
     # and the mapping check is not vacuous: shifting the expected offsets by one pixel fails
     with pytest.raises(AssertionError):
         _check_positions(img, ax, ay, np.roll(ox, 1), np.roll(oy, 1))
     if case == "passes":  # a multi-pass render draws the very samples of the single-pass one
-        single = _np(mi.render(vs.load_dict(_position_scene(mi, w, h, spp, seed=3)), seed=2))
+        single = _np(mi.render(vs.load_dict(position_scene(mi, w, h, spp, seed=3)), seed=2))
         assert np.allclose(img, single, atol=1e-5)
 
 
 @pytest.mark.parametrize("name", SAMPLERS)
-def test_crop_matches_full_render(mi, vs, name):
+def test_crop_matches_full_render(mi, vs, position_scene, name):
     """A crop of the film renders the very samples of those pixels in the full render (box filter)."""
-    full = _np(mi.render(vs.load_dict(_position_scene(mi, 12, 10, 4, sampler=name, seed=5,
-                                                      **_vc_only(name)))))
-    crop = _np(mi.render(vs.load_dict(_position_scene(mi, 12, 10, 4, sampler=name, seed=5,
-                                                      crop=(3, 2, 7, 5), **_vc_only(name)))))
+    full = _np(mi.render(vs.load_dict(position_scene(mi, 12, 10, 4, sampler=name, seed=5))))
+    crop = _np(mi.render(vs.load_dict(position_scene(mi, 12, 10, 4, sampler=name, seed=5, crop=(3, 2, 7, 5)))))
     assert np.abs(crop - full[2:7, 3:10]).max() < 1e-5
 
 
@@ -316,53 +235,34 @@ def test_zsobol_sample_count_and_limits(mi):
         _sampler(mi, "zsobol", 4096, 1 << 15, 1).seed(0, 1)
 
 
-def test_pixel_mapping_sample_border(mi, vs):
+def test_pixel_mapping_sample_border(mi, vs, position_scene):
     """sample_border with a tent filter (border 1): the lane grid is (w+2)x(h+2) from (-1, -1); the
     image must equal the splat of the expected samples of all those pixels."""
     w, h, spp = 10, 8, 4
-    scene = vs.load_dict(_position_scene(mi, w, h, spp, border=True, rfilter="tent", seed=1))
+    scene = vs.load_dict(position_scene(mi, w, h, spp, border=True, rfilter="tent", seed=1))
     sampler = scene.sensors()[0].sampler()
     g = sampler.film_grid
     assert (g.width, g.height, g.origin_x, g.origin_y) == (w + 2, h + 2, -1, -1)
     img = _np(mi.render(scene))
     # splat: sample at film position q gets tent weight (1-|dx|)(1-|dy|) at pixel centres within 1
     ay, ax = np.mgrid[-1:h + 1, -1:w + 1]
-    ox_all, oy_all = _expected_offsets_all(mi, sampler, ax, ay, spp)
+    ox_all, oy_all = (v.ravel() for v in sampler.values_2d(ax.ravel()[:, None], ay.ravel()[:, None],
+                                                            np.arange(spp)[None, :]))
     qx, qy = (np.repeat(ax.ravel(), spp) + ox_all), (np.repeat(ay.ravel(), spp) + oy_all)
     # world position is affine in q: fit a, b on the interior using the splatted film coordinate
-    num_x = np.zeros((h, w)); num_y = np.zeros((h, w)); den = np.zeros((h, w))
+    num_x, num_y, den = np.zeros((h, w)), np.zeros((h, w)), np.zeros((h, w))
     for py in range(h):
         for px in range(w):
             wx = np.clip(1 - np.abs(qx - (px + 0.5)), 0, None)
             wy = np.clip(1 - np.abs(qy - (py + 0.5)), 0, None)
             wgt = wx * wy
-            num_x[py, px] = (wgt * qx).sum(); num_y[py, px] = (wgt * qy).sum(); den[py, px] = wgt.sum()
+            num_x[py, px], num_y[py, px], den[py, px] = (wgt * qx).sum(), (wgt * qy).sum(), wgt.sum()
     fx, fy = num_x / den, num_y / den  # expected mean film coordinate per pixel
     for world, film in ((img[..., 0].ravel(), fx.ravel()), (img[..., 1].ravel(), fy.ravel())):
         A = np.stack([film, np.ones_like(film)], 1)
         coef, *_ = np.linalg.lstsq(A, world, rcond=None)
         # Mitsuba evaluates the filter from a 32-entry table: allow 2 % of a pixel
         assert np.abs(world - A @ coef).max() < 0.02 * abs(coef[0])
-
-
-def _expected_offsets_all(mi, sampler, ax, ay, spp):
-    """Per-sample (not averaged) dimension-0 offsets for film pixels (ax, ay)."""
-    from vcsampler.samplers import hashing
-    from vcsampler.samplers.base import NumpyOps
-    from vcsampler.samplers.vcsampler import MaskRotation, rotation_table, value_2d
-    ops = _test_ops(mi, NumpyOps)
-    rows, cols = sampler.mask.shape
-    rot = MaskRotation(ops, rotation_table(sampler.mask.ranks), rows, cols)
-    base = np.asarray(sampler._base, np.uint32).ravel()
-    axr, ayr = np.repeat(ax.ravel(), spp), np.repeat(ay.ravel(), spp)
-    j = hashing.u32(np.tile(np.arange(spp), ax.size))
-    key = hashing.combine_int(hashing.mix32_int(sampler._base_seed), 0)
-    rkey = hashing.u32([hashing.combine_int(key, 0)])
-    axu, ayu = hashing.u32(axr), hashing.u32(ayr)
-    pixkey = hashing.combine(hashing.mix32(axu), ayu)
-    vx, vy = value_2d(ops, rot, base, spp, rkey, hashing.u32([0]), j, hashing.u32(axr % cols),
-                      hashing.u32(ayr % rows), pixkey, sampler._basis)
-    return ops.to_float(vx).astype(np.float64), ops.to_float(vy).astype(np.float64)
 
 
 # ---- unbiasedness ---------------------------------------------------------------------------------
@@ -403,10 +303,7 @@ def _bias_stats(mi, imgs, reference):
 
 
 @pytest.mark.parametrize("name,extra", [("vcsampler", {"mask_size": 64}),
-                                        ("vcsampler", {"mask_size": 64, "pattern": "sobol"}),
                                         ("vcsampler", {"mask_size": 64, "pattern": "net"}),
-                                        ("vcsampler", {"mask_size": 64, "pattern": "mask"}),
-                                        ("vcsampler", {"mask_size": 64, "pattern": "bestcandidate"}),
                                         ("bestcandidate", {}), ("zsobol", {})])
 def test_unbiased_against_independent(mi, vs, cbox_reference, name, extra):
     """40 renders (seeds 0..39, 4 spp) against the independent reference.
@@ -444,8 +341,7 @@ def _low_fraction(e):
     return p[(r > 0) & (r <= n / 8)].sum() / p.sum()
 
 
-@pytest.mark.parametrize("name,pattern,spp,bound", [("vcsampler", "lattice", 1, 0.015), ("vcsampler", "sobol", 1, 0.015),
-                                                    ("vcsampler", "mask", 1, 0.015), ("zsobol", None, 1, 0.015),
+@pytest.mark.parametrize("name,pattern,spp,bound", [("vcsampler", "lattice", 1, 0.015), ("zsobol", None, 1, 0.015),
                                                     ("vcsampler", "lattice", 4, 0.015),
                                                     ("vcsampler", "lattice", 16, 0.015),
                                                     ("vcsampler", "net", 4, 0.035), ("zsobol", None, 16, 0.015)])
@@ -453,14 +349,14 @@ def test_blue_noise_error(mi, name, pattern, spp, bound):
     """64x64 pixels: the pixel-mean error image of a smooth integrand over dimensions 0..3 has a
     fraction of its power at |k| <= N/8 far below white noise's (~pi/64 = 0.049; measured 0.003-0.010
     for these cases).  The bound 0.015 is under a third of white noise; the independent sampler is
-    checked to be near 0.049.  (Patterns 'sobol' and 'mask' rotate over the whole torus and lose the
-    blue noise above 1 spp: not asserted.)  'net' digitally shifts each pixel's net by its own hash, so
+    checked to be near 0.049.  'net' digitally shifts each pixel's net by its own hash, so
     the net's own (white) integration error adds to the blue part: measured 0.021 at 4 spp (bound
     0.035, still well below white noise) and 0.040 at 16 spp (not asserted)."""
     n = 64
 
     def error_image(s):
-        p0 = s.next_2d(); a1 = _np(s.next_1d()); p2 = s.next_2d(); a3 = _np(s.next_1d())
+        p0, a1 = s.next_2d(), _np(s.next_1d())   # the calls in this order: dimensions 0-1, 2, 3-4, 5
+        p2, a3 = s.next_2d(), _np(s.next_1d())
         x, y, u, v = _np(p0.x), _np(p0.y), _np(p2.x), _np(p2.y)
         f = (np.exp(-((x - .5) ** 2 + (y - .5) ** 2) / 0.1) + a1 ** 2
              + np.exp(-((u - .3) ** 2 + (v - .6) ** 2) / 0.2) + np.sin(3 * a3))
@@ -480,6 +376,9 @@ def test_blue_noise_error(mi, name, pattern, spp, bound):
 def test_bad_input(mi, vs, tmp_path):
     with pytest.raises(Exception, match="pattern"):
         _sampler(mi, "vcsampler", 4, pattern="halton")
+    for retired in ("sobol", "mask", "bestcandidate"):
+        with pytest.raises(Exception, match="retired"):
+            _sampler(mi, "vcsampler", 4, pattern=retired)
     with pytest.raises(Exception, match="power-of-two"):
         _sampler(mi, "vcsampler", 3, pattern="net")
     with pytest.raises(Exception, match="unreferenced property"):  # a typo is not silently ignored
@@ -514,12 +413,14 @@ def test_bad_input(mi, vs, tmp_path):
 def test_mask_file_and_set_sample_count(mi, vs, tmp_path):
     """A mask file from save_mask is used as is; set_sample_count (mi.render(spp=...)) rebuilds tables."""
     import drjit as dr
-    from vcsampler.mask import cached_mask, save_mask
+
+    from vcsampler.masks import cached_mask, save_mask
     path = save_mask(cached_mask(64), tmp_path / "m.npy")
     s = _sampler(mi, "vcsampler", 4, 2, 2, mask=str(path))
     assert s.mask.shape == (64, 64) and np.array_equal(s.mask.ranks, cached_mask(64).ranks)
     t = _sampler(mi, "vcsampler", 4, 2, 2, mask_size=64)
-    s.seed(0, 16); t.seed(0, 16)
+    s.seed(0, 16)
+    t.seed(0, 16)
     assert dr.all(s.next_2d().x == t.next_2d().x)
     s.set_sample_count(9)
     s.seed(0, 36)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vcsampler.points.sobol import reverse_bits32, sobol_02, sobol_2
 from vcsampler.samplers import binding, hashing, patterns, zsobol
 from vcsampler.samplers.base import NumpyOps
 
@@ -28,29 +29,30 @@ def test_permute_pow2_is_a_permutation(n):
 
 def test_base_sets():
     assert np.array_equal(patterns.lattice_1d(4), np.array([0, 1 << 30, 2 << 30, 3 << 30], np.uint32))
-    pts = patterns.sobol_02(64).astype(np.float64) / 2 ** 32
+    pts = sobol_02(64).astype(np.float64) / 2 ** 32
     for a in range(7):  # (0,6,2)-net: every elementary box of area 1/64 holds one point
         bx, by = 2 ** a, 2 ** (6 - a)
         cells = np.floor(pts[:, 0] * bx) * by + np.floor(pts[:, 1] * by)
         assert len(np.unique(cells)) == 64
-    ranks = np.random.default_rng(0).permutation(64).reshape(8, 8)
-    pos = patterns.mask_positions(ranks, 3).astype(np.float64) / 2 ** 32
-    for k in range(3):
-        y, x = np.argwhere(ranks == k)[0]
-        assert np.allclose(pos[k], [(x + 0.5) / 8, (y + 0.5) / 8])
-    with pytest.raises(ValueError, match="sample_count"):
-        patterns.mask_positions(ranks, 65)
+    # the first points of the (0,2)-sequence (van der Corput, Sobol' dimension 2)
+    assert np.array_equal(pts[:8] * 8, [[0, 0], [4, 4], [2, 6], [6, 2], [1, 5], [5, 1], [3, 3], [7, 7]])
+    k = np.arange(64, dtype=np.uint32)
+    assert np.array_equal(sobol_2(k, 6), sobol_2(k)) and np.array_equal(reverse_bits32(reverse_bits32(k)), k)
+    with pytest.raises(ValueError, match="n"):
+        sobol_02(0)
 
 
-def test_rotation_is_a_bijection_of_the_hash():
-    """For a power-of-two mask the rotation u(h) of a pixel is a bijection of the 32-bit shift hash
-    (shift bits + jitter bits partition h, the mask is a permutation): exactly uniform over seeds."""
+def test_rotation_is_a_bijection_of_the_key():
+    """For a power-of-two mask the rotation u(key) of a pixel is a bijection of the 32-bit dimension key
+    (the shift hash is a bijection of the key, its shift bits and jitter bits partition it, the mask is
+    a permutation): exactly uniform over seeds."""
     from vcsampler.samplers.vcsampler import MaskRotation, rotation_table
     ranks = np.random.default_rng(1).permutation(16).reshape(4, 4).astype(np.uint32)
     rot = MaskRotation(NumpyOps(), rotation_table(ranks), 4, 4)
-    h = np.random.default_rng(2).integers(0, 2 ** 32, 200000, dtype=np.uint64).astype(np.uint32)
-    u = rot.table[(((h >> 16) & 3) * 4 + (h & 3)).astype(np.int64)] + rot._jitter(h, np.uint32(0))
-    assert len(np.unique(u)) == len(np.unique(h))
+    key = np.random.default_rng(2).integers(0, 2 ** 32, 200000, dtype=np.uint64).astype(np.uint32)
+    zero = np.uint32(0)
+    u = rot(key, np.uint32(hashing.SALT_A), zero, zero, zero)
+    assert len(np.unique(u)) == len(np.unique(key))
     counts = np.bincount((u >> 28).astype(np.int64), minlength=16)
     assert counts.min() > 0.9 * counts.mean()
 
@@ -58,7 +60,7 @@ def test_rotation_is_a_bijection_of_the_hash():
 def test_binding_helpers():
     assert binding.auto_block_size(12, 10, 3) == 8 and binding.auto_block_size(70, 33, 3) == 32
     assert binding.spiral_blocks(3, 3, 1)[:5] == ((1, 1), (2, 1), (2, 2), (1, 2), (0, 2))
-    assert binding.morton_decode2(0b1101) == (3, 2)
+    assert hashing.morton_decode2(0b1101) == (3, 2)
     g = binding.FilmGrid(4, 3)
     assert binding.lane_layout(g, 48, 8) == 4
     with pytest.raises(binding.UnboundSamplerError, match="binding is wrong"):
@@ -80,11 +82,11 @@ def test_binding_helpers():
 
 def test_zsobol_index_helpers():
     x = np.arange(256, dtype=np.uint32)
-    assert np.array_equal(zsobol.brev32(zsobol.brev32(x)), x)
-    assert int(zsobol.brev32(np.array([1], np.uint32))[0]) == 1 << 31
-    m = zsobol.morton2(np.array([3], np.uint32), np.array([2], np.uint32))
-    assert int(m[0]) == 0b1101 and binding.morton_decode2(int(m[0])) == (3, 2)
-    assert np.array_equal(zsobol.sobol_dim1(np.arange(64, dtype=np.uint32), 6), patterns.sobol_2(np.arange(64)))
+    assert int(reverse_bits32(np.array([1], np.uint32))[0]) == 1 << 31
+    m = hashing.morton2(np.array([3], np.uint32), np.array([2], np.uint32))
+    assert int(m[0]) == 0b1101 and hashing.morton_decode2(int(m[0])) == (3, 2)
+    mx, my = hashing.morton_decode2(hashing.morton2(x, x[::-1]))
+    assert np.array_equal(mx, x) and np.array_equal(my, x[::-1])
     # the digit shuffle permutes each aligned block of 4**k indices onto an aligned block
     lay = zsobol.ZSobolLayout(4, 4, 16)
     perms = NumpyOps().table(zsobol.DIGIT_PERMUTATIONS)
@@ -113,4 +115,4 @@ def test_rank1_lattice(n):
     for bx, by in (b1, b2):
         assert {((x + bx) % n, (y + by) % n) for x, y in lattice} == lattice
     if n >= 64:  # well spread: minimum distance above 80 % of the hexagonal lattice's
-        assert patterns._min_dist2(n, g) >= 0.8 ** 2 * 2 * n / np.sqrt(3)
+        assert patterns.min_distance2(n, g) >= 0.8 ** 2 * 2 * n / np.sqrt(3)

@@ -7,8 +7,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from test_samplers import _chain, _position_scene
-
 
 @pytest.fixture(scope="module")
 def variants(mi_variant):
@@ -22,6 +20,7 @@ def variants(mi_variant):
 
 def _use(variant):
     import mitsuba as mi
+
     import vcsampler.samplers as vs
     mi.set_variant(variant)
     vs.register()
@@ -30,7 +29,7 @@ def _use(variant):
 
 @pytest.mark.parametrize("name", ["vcsampler", "bestcandidate", "zsobol"])
 @pytest.mark.parametrize("size,seed", [((12, 10), 0), ((40, 20), 0), ((16, 16), 3)])
-def test_scalar_render_equals_wavefront_render(variants, name, size, seed):
+def test_scalar_render_equals_wavefront_render(variants, position_scene, name, size, seed):
     """Per-pixel seeding + advance() in scalar_rgb draws exactly the wavefront samples: the position
     AOV images agree to float rounding (the pixel is recovered from Mitsuba's seed value; 40x20 has
     several blocks along the spiral; 16x16 is a multiple of the block size, so a render seed != 0 is
@@ -41,14 +40,14 @@ def test_scalar_render_equals_wavefront_render(variants, name, size, seed):
         if variant == "scalar_rgb" and variants == "scalar_rgb" and images:
             continue
         mi, vs = _use(variant)
-        d = _position_scene(mi, w, h, 4, sampler=name, seed=4)
+        d = position_scene(mi, w, h, 4, sampler=name, seed=4)
         images[variant] = np.array(mi.render(vs.load_dict(d), seed=seed))
     a, b = images[variants], images["scalar_rgb"]
     assert a.shape == b.shape == (h, w, 3)
     assert np.abs(a - b).max() < 1e-5
 
 
-def test_scalar_contract_and_errors(variants):
+def test_scalar_contract_and_errors(variants, position_scene, error_chain):
     from scipy import stats
     mi, vs = _use("scalar_rgb")
     spp = 256
@@ -58,7 +57,9 @@ def test_scalar_contract_and_errors(variants):
     xs, ys, zs = [], [], []
     for _ in range(spp):
         p = s.next_2d()
-        xs.append(p[0]); ys.append(p[1]); zs.append(s.next_1d())
+        xs.append(p[0])
+        ys.append(p[1])
+        zs.append(s.next_1d())
         s.advance()
     for v in (xs, ys, zs):
         v = np.array(v)
@@ -73,7 +74,7 @@ def test_scalar_contract_and_errors(variants):
     with pytest.raises(Exception, match="does not know the film"):
         unbound.seed(0)
     # a multi-pass scalar render: Mitsuba's seed values then name blocks of later passes -> refused
-    d = _position_scene(mi, 12, 10, 4, spp_pass=2)
+    d = position_scene(mi, 12, 10, 4, spp_pass=2)
     with pytest.raises(Exception) as err:
         mi.render(vs.load_dict(d))
-    assert "render seed 0" in _chain(err.value)
+    assert "render seed 0" in error_chain(err.value)

@@ -33,7 +33,7 @@ def _run(env_update):
 def test_missing_libllvm_falls_back_to_scalar_with_one_warning():
     res = _run({"DRJIT_LIBLLVM_PATH": "/nonexistent/libLLVM.so"})
     assert res.returncode == 0, res.stderr
-    line = [l for l in res.stdout.splitlines() if l.startswith("VARIANT")][0]
+    line = [ln for ln in res.stdout.splitlines() if ln.startswith("VARIANT")][0]
     assert "VARIANT scalar_rgb scalar_rgb 1" in line
     assert "could not load libLLVM" in line
 
@@ -46,7 +46,7 @@ OLD = sorted(glob.glob("/usr/lib/*/libLLVM-1[56].so*"))
 def test_old_libllvm_is_refused_before_it_can_abort():
     res = _run({"DRJIT_LIBLLVM_PATH": OLD[0]})
     assert res.returncode == 0, res.stderr  # an LLVM 14-16 kernel would abort: "LLVM ERROR: Cannot select"
-    line = [l for l in res.stdout.splitlines() if l.startswith("VARIANT")][0]
+    line = [ln for ln in res.stdout.splitlines() if ln.startswith("VARIANT")][0]
     assert "VARIANT scalar_rgb scalar_rgb 1" in line and "older than 17" in line
 
 
@@ -55,7 +55,7 @@ def test_default_picks_llvm_when_recent():
     from vcsampler.variants import llvm_major
     res = _run({})
     assert res.returncode == 0, res.stderr
-    line = [l for l in res.stdout.splitlines() if l.startswith("VARIANT")][0]
+    line = [ln for ln in res.stdout.splitlines() if ln.startswith("VARIANT")][0]
     expected = "llvm_ad_rgb" if llvm_major() >= 17 else "scalar_rgb"
     assert f"VARIANT {expected} {expected}" in line
     assert vcsampler.llvm_ok() == (llvm_major() >= 17)

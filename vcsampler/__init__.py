@@ -3,11 +3,22 @@
 Public API (lazily imported, so ``import vcsampler`` stays cheap):
 
 * rank masks -- :func:`void_and_cluster`, :class:`RankMask`, :func:`cached_mask`, :func:`load_mask`,
-  :func:`save_mask`, :func:`thresholds` (``vcsampler.mask``)
-* point sets and their analysis -- ``vcsampler.pointsets``, ``vcsampler.analysis``
-* Mitsuba plugins ``vcsampler``, ``bestcandidate`` and ``zsobol`` -- ``vcsampler.samplers``
-* environment lighting -- :func:`env_lights` (``vcsampler.envlight``, maps in ``vcsampler.envmap``)
+  :func:`save_mask`, :func:`thresholds` (:mod:`vcsampler.masks`)
+* point sets and their analysis -- :func:`threshold`, :func:`adaptive_threshold`, :func:`best_candidate`,
+  :func:`relative_radius`, :func:`periodogram`, ... (:mod:`vcsampler.points`)
+* Mitsuba plugins ``vcsampler``, ``bestcandidate`` and ``zsobol`` -- :func:`register`, :func:`bind`,
+  :func:`load_file`, :func:`load_dict` (:mod:`vcsampler.samplers`)
+* environment lighting -- :func:`env_lights` (:mod:`vcsampler.envlight`)
 * the Mitsuba variant that cannot crash on an old libLLVM -- :func:`variant`
+* the cache folder -- :func:`cache_dir` (:mod:`vcsampler.io`)
+
+Subpackages: ``masks``, ``points``, ``samplers``, ``envlight``, ``check`` (the test battery),
+``harness`` (the evaluation), ``paper`` (the reproduction), ``cli`` (the verbs), plus the modules
+``io``, ``validation`` and ``variants``.  No public name is also the name of a submodule, so
+``vcsampler.void_and_cluster`` stays the function whatever has been imported.
+
+The module paths of version 0.1.0 still import, as aliases of their new homes (:data:`MOVED`):
+``vcsampler.mask`` is ``vcsampler.masks``, ``vcsampler.pointsets`` is ``vcsampler.points``, and so on.
 
 Importing the package registers the sampler plugins with Mitsuba when a Mitsuba variant is already
 active (``vcsampler.register()`` does it after a later ``mi.set_variant``).
@@ -15,6 +26,9 @@ active (``vcsampler.register()`` does it after a later ``mi.set_variant``).
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
+import sys
 
 from .variants import prefer_new_llvm as _prefer_new_llvm
 
@@ -27,31 +41,63 @@ __version__ = "0.1.0"
 # name -> module that defines it (imported on first use)
 _LAZY = {
     # rank masks
-    "void_and_cluster": "mask", "RankMask": "mask", "cached_mask": "mask", "load_mask": "mask",
-    "save_mask": "mask", "thresholds": "mask", "cache_dir": "mask",
+    "void_and_cluster": "masks", "RankMask": "masks", "cached_mask": "masks", "load_mask": "masks",
+    "save_mask": "masks", "thresholds": "masks",
+    # files
+    "cache_dir": "io",
     # point sets
-    "threshold": "pointsets", "adaptive_threshold": "pointsets", "best_candidate": "pointsets",
-    "bin_points": "pointsets", "white_noise": "pointsets", "poisson_disk": "pointsets",
+    "threshold": "points", "adaptive_threshold": "points", "best_candidate": "points",
+    "bin_points": "points", "white_noise": "points", "poisson_disk": "points",
     # analysis
-    "relative_radius": "analysis", "periodogram": "analysis", "raps": "analysis",
-    "anisotropy": "analysis", "effective_nyquist": "analysis", "oscillation": "analysis",
-    "diaphony": "analysis",
+    "relative_radius": "points", "periodogram": "points", "raps": "points",
+    "anisotropy": "points", "effective_nyquist": "points", "oscillation": "points",
+    "diaphony": "points",
     # Mitsuba glue
     "register": "samplers", "bind": "samplers", "load_file": "samplers", "load_dict": "samplers",
     # environment lighting
     "env_lights": "envlight",
 }
 
+#: module paths of version 0.1.0 -> their home now (``import vcsampler.mask`` gives ``vcsampler.masks``)
+MOVED = {
+    "vcsampler.mask": "vcsampler.masks",
+    "vcsampler.pointsets": "vcsampler.points",
+    "vcsampler.analysis": "vcsampler.points.analysis",
+    "vcsampler.envmap": "vcsampler.envlight.envmap",
+    "vcsampler.envlight_eval": "vcsampler.envlight.measure",
+    "vcsampler.check_draw": "vcsampler.check.draw",
+}
+
 __all__ = ["variant", "llvm_ok", "__version__", *_LAZY]
+
+
+class _MovedModuleFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Imports a :data:`MOVED` path as the module it moved to (the same module object)."""
+
+    def find_spec(self, fullname, path=None, target=None):
+        return importlib.util.spec_from_loader(fullname, self) if fullname in MOVED else None
+
+    def create_module(self, spec):
+        return None
+
+    def exec_module(self, module):
+        # the import system returns what sys.modules holds under the name once this returns
+        sys.modules[module.__name__] = importlib.import_module(MOVED[module.__name__])
+
+
+if not any(isinstance(f, _MovedModuleFinder) for f in sys.meta_path):
+    sys.meta_path.append(_MovedModuleFinder())
 
 
 def __getattr__(name: str):
     mod = _LAZY.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'vcsampler' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{mod}", __name__), name)
-    globals()[name] = value
-    return value
+    if mod is not None:
+        value = getattr(importlib.import_module(f".{mod}", __name__), name)
+        globals()[name] = value
+        return value
+    if f"{__name__}.{name}" in MOVED:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module 'vcsampler' has no attribute {name!r}")
 
 
 def __dir__():
@@ -59,7 +105,6 @@ def __dir__():
 
 
 def _register_if_active() -> None:
-    import sys
     mi = sys.modules.get("mitsuba")
     if mi is None:
         return
@@ -67,10 +112,8 @@ def _register_if_active() -> None:
         active = mi.variant()
     except Exception:
         return
-    if active is not None and importlib.util.find_spec(f"{__name__}.samplers") is not None:
+    if active is not None:
         importlib.import_module(".samplers", __name__).register()
 
-
-import importlib.util  # noqa: E402
 
 _register_if_active()

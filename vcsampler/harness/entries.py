@@ -3,14 +3,19 @@
 An entry names a sampler plugin and, optionally, plugin parameters, so that one plugin with several
 option sets (``vcsampler:pattern=...``) gives several harness entries.  Values are parsed as int,
 then float, then ``true``/``false``, else kept as strings.  :data:`BUILTIN` are Mitsuba's own
-samplers; :data:`PEERS` the project's plugins (``vcsampler.samplers``), used when registered.
+samplers and :data:`PEERS` the project's plugins (both from :mod:`vcsampler.samplers`);
+:func:`default_entries` is what ``vcsampler eval`` runs without ``--samplers``.
 """
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
-BUILTIN = ("independent", "stratified", "multijitter", "orthogonal", "ldsampler")
-PEERS = ("bestcandidate", "zsobol", "vcsampler")
+from ..samplers import BUILTIN, PLUGINS
+
+PEERS = tuple(PLUGINS)
+#: the ``vcsampler`` option sets evaluated beside its defaults (the other base-set pattern)
+VCSAMPLER_OPTIONS = ("vcsampler:pattern=net",)
 #: the sampler of the references.  Not ``ldsampler``: on ``dof_motion`` (64 px) it stops converging
 #: (half the MSE between two seeds: 1.2e-4 at 256 spp, 7.4e-5 at 1024; ``multijitter``: 7.9e-6 at
 #: 1024), while ``multijitter`` matches or beats it at 1024 spp on the other three scenes.
@@ -67,9 +72,11 @@ def plugin_name(spec: str) -> str:
 
 
 def available_plugins() -> set[str]:
-    """Sampler plugin names that load in the active variant (built-ins plus registered peers)."""
+    """Sampler plugin names that load in the active variant (built-ins plus the project's plugins)."""
     import mitsuba as mi
-    _register_project_samplers()
+
+    from .. import samplers
+    samplers.register()
     ok = set()
     for name in BUILTIN + PEERS:
         try:
@@ -80,61 +87,40 @@ def available_plugins() -> set[str]:
     return ok
 
 
-def _register_project_samplers() -> bool:
-    """Register ``vcsampler.samplers`` with the active variant when that module exists."""
-    import importlib
-    import importlib.util
-    if importlib.util.find_spec("vcsampler.samplers") is None:
-        return False
-    try:
-        mod = importlib.import_module("vcsampler.samplers")
-    except ImportError:
-        return False
-    if not (callable(getattr(mod, "register", None)) and callable(getattr(mod, "load_dict", None))):
-        return False  # the plugin package is still being written
-    mod.register()
-    return True
-
-
 def code_tag(spec: str) -> str:
     """A short tag of the code that renders entry ``spec``, part of the render cache key, so that a
     changed plugin never reuses stale renders: ``mi<version>`` for Mitsuba's samplers, plus a hash
-    of the sources of ``vcsampler.samplers`` and the mask generator for the project's plugins."""
+    of the sources of the sampler plugins, the mask generator and the point sets they use for the
+    project's plugins."""
     import hashlib
-    from pathlib import Path
 
     import mitsuba as mi
     tag = f"mi{mi.__version__}"
     if plugin_name(spec) in BUILTIN:
         return tag
     pkg = Path(__file__).resolve().parents[1]
+    files = (sorted((pkg / "samplers").glob("*.py")) + sorted((pkg / "masks").glob("*.py"))
+             + [pkg / "points" / "bestcandidate.py", pkg / "points" / "bestcandidate_kernel.py",
+                pkg / "points" / "sobol.py"])
     h = hashlib.sha1()
-    files = sorted((pkg / "samplers").glob("*.py")) + [pkg / "mask.py", pkg / "void_and_cluster.py"]
     for f in files:
-        if f.exists():
-            h.update(f.name.encode())
-            h.update(f.read_bytes())
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
     return f"{tag}-{h.hexdigest()[:10]}"
 
 
 def load_scene(d: dict):
-    """Load a scene dict through ``vcsampler.load_dict`` (binds the film to our samplers) when it exists."""
-    import mitsuba as mi
-    if _register_project_samplers():
-        import vcsampler
-        return vcsampler.load_dict(d)
-    return mi.load_dict(d)
+    """Load a scene dict through :func:`vcsampler.samplers.load_dict` (binds the film to our samplers)."""
+    from .. import samplers
+    return samplers.load_dict(d)
 
 
-def default_entries(available: set[str] | None = None, extra_vcsampler: tuple[str, ...] = ()) -> list[str]:
+def default_entries(available: set[str] | None = None) -> list[str]:
     """The entries that ``vcsampler eval`` runs without ``--samplers``: every available sampler,
-    ``vcsampler`` with its defaults plus ``extra_vcsampler`` option sets."""
+    ``vcsampler`` with its defaults and with each option set of :data:`VCSAMPLER_OPTIONS`."""
     avail = available_plugins() if available is None else available
     out = [n for n in BUILTIN if n in avail]
-    for n in ("bestcandidate", "zsobol"):
-        if n in avail:
-            out.append(n)
+    out += [n for n in ("bestcandidate", "zsobol") if n in avail]
     if "vcsampler" in avail:
-        out.append("vcsampler")
-        out.extend(extra_vcsampler)
+        out += ["vcsampler", *VCSAMPLER_OPTIONS]
     return out

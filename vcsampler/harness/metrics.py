@@ -5,7 +5,7 @@ weights (:data:`LUMINANCE`): one scalar field per render, so that its spectrum i
 every measure is about the same quantity.  Relative MSE divides by ``Y(reference)^2 + 0.01``
 (the epsilon keeps black pixels from dominating, as in the usual relMSE of rendering papers).
 
-Measures (issue 5):
+Measures:
 
 * :func:`mse`, :func:`rel_mse` -- plain and relative mean squared error.
 * :func:`gaussian_kernel`, :func:`blur` -- a *toroidal* Gaussian low-pass filter (periodic
@@ -29,6 +29,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from ..validation import check_number
 
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 REL_EPS = 1e-2
@@ -66,20 +68,13 @@ def rel_mse(render, reference, eps: float = REL_EPS) -> float:
     return float(np.mean(e * e / (y * y + eps)))
 
 
-def _check_sigma(sigma) -> float:
-    s = float(sigma)
-    if not (s > 0 and math.isfinite(s)):
-        raise ValueError(f"sigma must be a positive finite number of pixels, got {sigma!r}")
-    return s
-
-
 def gaussian_kernel(shape, sigma: float) -> np.ndarray:
     """Toroidal Gaussian ``exp(-r^2 / (2 sigma^2))`` on an (H, W) torus, centred on (0, 0), sum 1.
 
     ``r`` is the toroidal (wrap-around) distance to pixel (0, 0), so the kernel is ready for a
     circular convolution by FFT.
     """
-    s = _check_sigma(sigma)
+    s = check_number(sigma, "sigma (pixels)", 0, open_low=True)
     h, w = int(shape[0]), int(shape[1])
     if h < 1 or w < 1:
         raise ValueError(f"shape must be two positive integers, got {shape!r}")

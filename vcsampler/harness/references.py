@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import metrics
+from ..io import read_rgb_exr, write_rgb_exr, write_text
+from . import entries, metrics, scenes
 
 REFERENCE_SEED = 1_000_003
 DEFAULT_BATCHES = 4
@@ -36,30 +37,15 @@ def batch_mse(batches) -> tuple[float, float]:
 
 def write_exr(path, img, meta: dict) -> Path:
     """Write an (H, W, 3) float32 image as RGB OpenEXR plus a ``.json`` sidecar, atomically."""
-    import OpenEXR
-    from ..mask import _atomic_write
     path = Path(path)
-    arr = np.ascontiguousarray(np.asarray(img, dtype=np.float32)[..., :3])
-
-    def write(tmp):
-        header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
-        with OpenEXR.File(header, {"RGB": arr}) as f:
-            f.write(str(tmp))
-    _atomic_write(path.with_suffix(".json"), lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=1)))
-    _atomic_write(path, write)  # the EXR last: its presence means both are complete
-    return path
+    write_text(path.with_suffix(".json"), json.dumps(meta, indent=1))
+    return write_rgb_exr(path, img)  # the EXR last: its presence means both are complete
 
 
 def read_exr(path) -> tuple[np.ndarray, dict]:
     """``(image float32 (H, W, 3), metadata)`` of a file written by :func:`write_exr`."""
-    import OpenEXR
     path = Path(path)
-    with OpenEXR.File(str(path)) as f:
-        ch = f.channels()
-        if "RGB" in ch:
-            img = np.array(ch["RGB"].pixels, dtype=np.float32)
-        else:
-            img = np.stack([np.array(ch[c].pixels, dtype=np.float32) for c in "RGB"], axis=-1)
+    img = read_rgb_exr(path, "reference")
     side = path.with_suffix(".json")
     meta = json.loads(side.read_text()) if side.exists() else {}
     return img, meta
@@ -72,7 +58,6 @@ def render_reference(scene_name: str, size: int, spp: int, assets_dir, batches: 
     likes: the metadata records the count really used).
     """
     import mitsuba as mi
-    from . import entries, scenes
     if batches < 2:
         raise ValueError(f"reference batches must be >= 2 (to estimate the reference's error), got {batches}")
     per = max(1, int(spp) // batches)
@@ -92,21 +77,20 @@ def render_reference(scene_name: str, size: int, spp: int, assets_dir, batches: 
     return stack.mean(axis=0).astype(np.float32), meta
 
 
-def reference_path(cache_dir, scene_name: str, size: int, spp: int) -> Path:
-    from .entries import REFERENCE_SAMPLER
-    from .scenes import SCENE_VERSION
-    return (Path(cache_dir) / "references" /
-            f"{scene_name}_v{SCENE_VERSION}_{size}px_{REFERENCE_SAMPLER}{spp}spp.exr")
+def reference_path(cache, scene_name: str, size: int, spp: int) -> Path:
+    """Where the reference of (scene, size, spp) is cached below the harness cache folder ``cache``."""
+    return (Path(cache) / "references" /
+            f"{scene_name}_v{scenes.SCENE_VERSION}_{size}px_{entries.REFERENCE_SAMPLER}{spp}spp.exr")
 
 
-def cached_reference(cache_dir, scene_name: str, size: int, spp: int, batches: int = DEFAULT_BATCHES):
+def cached_reference(cache, scene_name: str, size: int, spp: int, batches: int = DEFAULT_BATCHES):
     """The reference from the cache, rendered and stored first when missing: ``(image, meta)``."""
-    path = reference_path(cache_dir, scene_name, size, spp)
+    path = reference_path(cache, scene_name, size, spp)
     if path.exists() and path.with_suffix(".json").exists():
         try:
             return read_exr(path)
         except Exception:
             pass  # unreadable: render it again
-    img, meta = render_reference(scene_name, size, spp, Path(cache_dir) / "assets", batches)
+    img, meta = render_reference(scene_name, size, spp, Path(cache) / "assets", batches)
     write_exr(path, img, meta)
     return img, meta

@@ -17,8 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import entries, metrics
-from ..mask import _atomic_write
+from ..io import save_figure, write_text
+from . import entries, metrics, sections
+from .runner import CROP_SPP
+from .scenes import DESCRIPTIONS
 
 METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2", "gain_blur1", "gain_blur2", "lowfreq")
 VERDICT_METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2")
@@ -127,8 +129,19 @@ def verdict(summary, config, samplers) -> list[dict]:
     return rows
 
 
-def targets(summary, config, samplers) -> list[dict]:
-    """The issue's targets for every ``vcsampler`` entry, at each of its own (real) sample counts."""
+#: the two criteria the dither-array sampler is held to (:func:`criteria`), by their report headings
+CRITERIA = {
+    "blur_low": "lowest blurred MSE (σ = 1 px) of all samplers at 1-16 spp, at least 1.5x below "
+                "`independent` and below `zsobol`",
+    "mse_4up": "plain MSE never worse than `stratified` and within 15 % of `ldsampler` at every spp >= 4",
+}
+
+
+def criteria(summary, config, samplers) -> list[dict]:
+    """:data:`CRITERIA` for every ``vcsampler`` entry, at each of its own (real) sample counts.
+
+    One row per (entry, scene, count): ``criterion`` is ``"blur_low"`` (counts 1-16) or ``"mse_4up"``
+    (counts >= 4), ``met`` whether it holds, plus the values compared."""
     rows = []
     ours = [s for s in samplers if s.split(":")[0] == "vcsampler"]
     others = [s for s in samplers if s not in ours]
@@ -143,7 +156,7 @@ def targets(summary, config, samplers) -> list[dict]:
                     best_other = min(finite, key=lambda s: finite[s][0]) if finite else None
                     ind = peer.get("independent", (float("nan"), False))
                     zs = peer.get("zsobol", (float("nan"), False))
-                    rows.append({"target": "T1", "sampler": v, "scene": scene, "spp": n, "value": b,
+                    rows.append({"criterion": "blur_low", "sampler": v, "scene": scene, "spp": n, "value": b,
                                  "best_other": best_other,
                                  "best_other_value": finite[best_other][0] if best_other else float("nan"),
                                  "best_other_exact": finite[best_other][1] if best_other else False,
@@ -156,7 +169,7 @@ def targets(summary, config, samplers) -> list[dict]:
                     mse = value_at(summary, scene, v, "mse", n)[0]
                     st = value_at(summary, scene, "stratified", "mse", n)
                     ld = value_at(summary, scene, "ldsampler", "mse", n)
-                    rows.append({"target": "T2", "sampler": v, "scene": scene, "spp": n, "value": mse,
+                    rows.append({"criterion": "mse_4up", "sampler": v, "scene": scene, "spp": n, "value": mse,
                                  "stratified": st[0], "stratified_exact": st[1],
                                  "ldsampler": ld[0], "ldsampler_exact": ld[1],
                                  "vs_stratified": mse / st[0] if st[0] > 0 else float("nan"),
@@ -168,7 +181,7 @@ def targets(summary, config, samplers) -> list[dict]:
 
 def ranking(summary, config, samplers) -> list[dict]:
     """Every sampler's geometric mean, over scenes and requested counts, of its value over
-    ``independent``'s: blurred MSE (sigma 1) at 1-16 spp and MSE at >= 4 spp (the two targets).
+    ``independent``'s: blurred MSE (sigma 1) at 1-16 spp and MSE at >= 4 spp (the two criteria).
 
     Only the (scene, count) points at which *every* sampler has a value are used (``ldsampler``
     has none at 1 or 2 spp), so all samplers are ranked on the same points; when no point is common
@@ -195,10 +208,6 @@ def ranking(summary, config, samplers) -> list[dict]:
 
 # --------------------------------------------------------------------------------------------------
 # files
-
-def _write_text(path: Path, text: str) -> None:
-    _atomic_write(path, lambda tmp: Path(tmp).write_text(text))
-
 
 def records_csv(records) -> str:
     keys = ["scene", "sampler", "spp", "spp_requested", "seed", "size", "time_s", "code", *METRICS]
@@ -251,9 +260,7 @@ def _colors(samplers):
 
 
 def _save(fig, path: Path) -> None:
-    def write(tmp):
-        fig.savefig(tmp, format="png", dpi=90, bbox_inches="tight")
-    _atomic_write(path, write)
+    save_figure(fig, path, dpi=90, bbox_inches="tight")
     _plt().close(fig)
 
 
@@ -362,7 +369,163 @@ def plot_crops(images, reference, scene, samplers, spp_list, path: Path, crop: i
 
 
 # --------------------------------------------------------------------------------------------------
-# the report
+# the report: one function per section, each returning its markdown lines
+
+def _header(data, cfg, samplers, records) -> list[str]:
+    out = ["# vcsampler evaluation report\n",
+           f"Scenes {', '.join(cfg['scenes'])} at {cfg['size']}x{cfg['size']} px; samplers "
+           f"{', '.join(f'`{s}`' for s in samplers)}; requested spp {list(cfg['spp'])}; "
+           f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); references {cfg['ref_spp']} spp "
+           f"(`{entries.REFERENCE_SAMPLER}`, {cfg['ref_batches']} batches)"
+           f"{' -- quick mode' if cfg.get('quick') else ''}."]
+    if "wall_s" in data:
+        out.append(f"Wall time of this run: {data['wall_s']:.0f} s ({data.get('rendered', 0)} new renders, "
+                   f"{len(records)} in total, the rest from the cache).")
+    missing = cfg.get("extra", {}).get("missing_samplers")
+    if missing:
+        out.append("\nNot measured in this run: " + "; ".join(missing) + ".")
+    out.append("\nAll errors are on the luminance (Rec. 709) of the render minus the reference. Blurred MSE: "
+               "the error image convolved with a toroidal Gaussian of σ = 1 or 2 px; blur gain = blurred MSE "
+               "/ (MSE · Σk²), 1 for white error, < 1 for blue-noise error. Low-frequency fraction: error power "
+               "at |f| < 0.25 cycles/px over the total (white noise ≈ 0.196). Samplers that round the sample "
+               "count are compared on their log-log curves at the requested counts (`*` = interpolated).\n")
+    return out
+
+
+def _references_section(data, cfg, summary) -> list[str]:
+    out = ["## References\n", "| scene | spp | reference MSE (estimated) | smallest measured MSE | ratio |",
+           "|---|---|---|---|---|"]
+    for scene in cfg["scenes"]:
+        _, meta = data["references"][scene]
+        smallest = min((v["mse"][0] for k, v in summary.items() if k[0] == scene), default=float("nan"))
+        r = smallest / meta["mse_estimate"] if meta["mse_estimate"] > 0 else float("inf")
+        out.append(f"| {scene} | {meta['spp']} | {_g(meta['mse_estimate'])} | {_g(smallest)} | {_g(r)}x"
+                   f"{' (**reference error not negligible**)' if r < 10 else ''} |")
+    return out
+
+
+def _verdict_section(cfg, summary, samplers) -> list[str]:
+    out = ["\n## Verdict: best sampler per scene and metric\n",
+           f"Score: geometric mean of the sampler's value over `independent`'s at the same count, over the "
+           f"requested counts in {LOW[0]}-{LOW[1]} (low) and {HIGH[0]}-{HIGH[1]} (high) spp at which every "
+           "sampler has a value (`ldsampler` and `orthogonal` round 1 and 2 spp up to 4, so with them the "
+           "low range is scored at 4-16 spp; the counts used follow each entry). In brackets: the "
+           "runner-up's score over the best's, and independent's over the best's.\n",
+           "| scene | metric | best at low spp | best at high spp |", "|---|---|---|---|"]
+    for row in verdict(summary, cfg, samplers):
+        cells = []
+        for tag in ("low", "high"):
+            v = row[tag]
+            cells.append("n/a" if v is None else
+                         f"**{v['best']}** (2nd {v['second']} x{_g(v['ratio_second'])}, "
+                         f"indep x{_g(v['vs_independent'])})"
+                         + (f" at {'/'.join(map(str, v['spp']))} spp" if v["spp"] else
+                            f"; each at its own counts: {', '.join(v['partial'])}"))
+        out.append(f"| {row['scene']} | {LABELS[row['metric']]} | {cells[0]} | {cells[1]} |")
+    return out
+
+
+def _criteria_section(cfg, summary, samplers) -> list[str]:
+    rows = criteria(summary, cfg, samplers)
+    out = ["\n## The dither-array sampler against the others: blurred MSE at 1-16 spp, MSE at >= 4 spp\n"]
+    if not rows:
+        return out + ["No `vcsampler` entry was measured in this run: the criteria cannot be checked."]
+    out += [f"Blurred MSE at 1-16 spp: {CRITERIA['blur_low']}.\n",
+            "| sampler | scene | spp | blurred MSE | best other | its value | indep / ours | zsobol / ours | met |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for r in (r for r in rows if r["criterion"] == "blur_low"):
+        star = "" if r["best_other_exact"] else "*"
+        out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | {r['best_other']} | "
+                   f"{_g(r['best_other_value'])}{star} | {_g(r['independent_ratio'])} | {_g(r['zsobol_ratio'])} | "
+                   f"{'yes' if r['met'] else '**no**'} |")
+    out += [f"\nMSE at >= 4 spp: {CRITERIA['mse_4up']}.\n",
+            "| sampler | scene | spp | MSE | ours / stratified | ours / ldsampler | met |",
+            "|---|---|---|---|---|---|---|"]
+    for r in (r for r in rows if r["criterion"] == "mse_4up"):
+        out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | "
+                   f"{_g(r['vs_stratified'])}{'' if r['stratified_exact'] else '*'} | "
+                   f"{_g(r['vs_ldsampler'])}{'' if r['ldsampler_exact'] else '*'} | "
+                   f"{'yes' if r['met'] else '**no**'} |")
+    out += ["\n| sampler | blurred MSE at 1-16 spp: met | MSE at >= 4 spp: met |", "|---|---|---|"]
+    for v in dict.fromkeys(r["sampler"] for r in rows):
+        cells = []
+        for c in CRITERIA:
+            rs = [r for r in rows if r["criterion"] == c and r["sampler"] == v]
+            cells.append(f"{sum(r['met'] for r in rs)} of {len(rs)}")
+        out.append(f"| {v} | {cells[0]} | {cells[1]} |")
+    return out
+
+
+def _ranking_section(cfg, summary, samplers) -> list[str]:
+    if "independent" not in samplers:
+        return []
+    out = ["\n## Overall ranking\n",
+           "Geometric mean of the value over `independent`'s, over the (scene, requested count) points "
+           "at which every sampler has a value (`ldsampler` and `orthogonal` have none at 1 and 2 spp); "
+           "lower is better; the number of points in brackets. This is how the default options of "
+           "`vcsampler` are chosen.\n",
+           "| sampler | blurred MSE σ=1, 1-16 spp | MSE, >= 4 spp |", "|---|---|---|"]
+    for r in sorted(ranking(summary, cfg, samplers), key=lambda r: r["blur_low"]):
+        out.append(f"| {r['sampler']} | {_g(r['blur_low'])} ({r['blur_low_n']}) | "
+                   f"{_g(r['mse_4up'])} ({r['mse_4up_n']}) |")
+    return out
+
+
+def _scene_section(data, cfg, summary, samplers, scene, out_dir: Path) -> list[str]:
+    """One scene: description, convergence / spectrum / crop plots (written here), the measures table."""
+    out = [f"\n## Scene `{scene}`\n", DESCRIPTIONS.get(scene, "") + "\n"]
+    plot_convergence(summary, scene, samplers, out_dir / f"convergence_{scene}.png")
+    out.append(f"![convergence {scene}](convergence_{scene}.png)\n")
+    spec_spp = [n for n in CROP_SPP if any((scene, s, n) in data["spectra"] for s in samplers)]
+    if spec_spp:
+        plot_spectra(data["spectra"], summary, scene, samplers, spec_spp, cfg["size"],
+                     out_dir / f"spectrum_{scene}.png")
+        out.append(f"![error spectra {scene}](spectrum_{scene}.png)\n")
+    plot_crops(data["images"], data["references"][scene][0], scene, samplers, list(CROP_SPP),
+               out_dir / f"crops_{scene}.png")
+    out += [f"![crops {scene}](crops_{scene}.png)\n",
+            "| sampler | spp | MSE ± 95% | relMSE | blur σ1 | gain σ1 | gain σ2 | low-freq | tiling max |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for s in samplers:
+        for k in sorted(k for k in summary if k[0] == scene and k[1] == s):
+            v = summary[k]
+            tiles = [v[t][0] for t in v if t.startswith("tiling") and math.isfinite(v[t][0])]
+            out.append(f"| {s} | {k[2]} | {_g(v['mse'][0])} ± {_g(v['mse'][1], 2)} | {_g(v['rel_mse'][0])} | "
+                       f"{_g(v['mse_blur1'][0])} | {_g(v['gain_blur1'][0])} | {_g(v['gain_blur2'][0])} | "
+                       f"{_g(v['lowfreq'][0])} | {_g(max(tiles)) if tiles else 'n/a'} |")
+    out.append("\nFitted log-log slopes of MSE (all rendered counts): " + ", ".join(
+        f"{s} {_g(metrics.loglog_slope(*curve(summary, scene, s, 'mse')))}" for s in samplers) + ".")
+    return out
+
+
+def _extra_sections(data) -> list[str]:
+    """The sections of :mod:`.sections` (after the scenes, which the env-lighting section cites)."""
+    extra = data.get("sections") or {}
+    out = []
+    if extra.get("envlights"):
+        out.append("\n" + sections.envlights_markdown(extra["envlights"]))
+    if extra.get("battery"):
+        out.append("\n" + sections.battery_markdown(extra["battery"]))
+    return out
+
+
+def _timing_section(summary, samplers) -> list[str]:
+    out = ["\n## Render time\n",
+           "Median seconds per render (seeds >= 1; seed 0 pays the kernel compilation), over all scenes, "
+           "by real sample count. Timings taken on a shared machine are indicative only.\n"]
+    counts = sorted({k[2] for k in summary})
+    out += ["| sampler | " + " | ".join(str(c) for c in counts) + " |", "|---|" + "---|" * len(counts)]
+    for s in samplers:
+        cells = []
+        for c in counts:
+            ts = [v["time_s"] for k, v in summary.items() if k[1] == s and k[2] == c]
+            cells.append(_g(float(np.median(ts)), 2) if ts else "")
+        out.append(f"| {s} | " + " | ".join(cells) + " |")
+    out.append("\nTiling check: `tiling max` is the largest, over the periods 16/32/64/128 px smaller than the "
+               "film, of the mean error power on that period's frequency lattice over the power off it "
+               "(1 = no periodic component).\n")
+    return out
+
 
 def write_report(data: dict, out) -> Path:
     """Write ``report.md``, ``measurements.csv``, ``summary.csv`` and the PNGs into ``out``."""
@@ -372,152 +535,14 @@ def write_report(data: dict, out) -> Path:
     records = data["records"]
     samplers = list(cfg["samplers"])
     summary = summarize(records)
-    _write_text(out / "measurements.csv", records_csv(records))
-    _write_text(out / "summary.csv", summary_csv(summary))
-    crop_spp = [1, 4, 16]
-    L = []
-    add = L.append
-    add("# vcsampler evaluation report\n")
-    add(f"Scenes {', '.join(cfg['scenes'])} at {cfg['size']}x{cfg['size']} px; samplers "
-        f"{', '.join('`%s`' % s for s in samplers)}; requested spp {list(cfg['spp'])}; "
-        f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); references {cfg['ref_spp']} spp "
-        f"(`{entries.REFERENCE_SAMPLER}`, {cfg['ref_batches']} batches){' -- quick mode' if cfg.get('quick') else ''}.")
-    if "wall_s" in data:
-        add(f"Wall time of this run: {data['wall_s']:.0f} s ({data.get('rendered', 0)} new renders, "
-            f"{len(records)} in total, the rest from the cache).")
-    missing = cfg.get("extra", {}).get("missing_samplers")
-    if missing:
-        add("\nNot measured in this run: " + "; ".join(missing) + ".")
-    add("\nAll errors are on the luminance (Rec. 709) of the render minus the reference. Blurred MSE: "
-        "the error image convolved with a toroidal Gaussian of σ = 1 or 2 px; blur gain = blurred MSE "
-        "/ (MSE · Σk²), 1 for white error, < 1 for blue-noise error. Low-frequency fraction: error power "
-        "at |f| < 0.25 cycles/px over the total (white noise ≈ 0.196). Samplers that round the sample "
-        "count are compared on their log-log curves at the requested counts (`*` = interpolated).\n")
-
-    # references
-    add("## References\n")
-    add("| scene | spp | reference MSE (estimated) | smallest measured MSE | ratio |")
-    add("|---|---|---|---|---|")
+    write_text(out / "measurements.csv", records_csv(records))
+    write_text(out / "summary.csv", summary_csv(summary))
+    lines = [*_header(data, cfg, samplers, records),
+             *_references_section(data, cfg, summary),
+             *_verdict_section(cfg, summary, samplers),
+             *_criteria_section(cfg, summary, samplers),
+             *_ranking_section(cfg, summary, samplers)]
     for scene in cfg["scenes"]:
-        _, meta = data["references"][scene]
-        smallest = min((v["mse"][0] for k, v in summary.items() if k[0] == scene), default=float("nan"))
-        r = smallest / meta["mse_estimate"] if meta["mse_estimate"] > 0 else float("inf")
-        add(f"| {scene} | {meta['spp']} | {_g(meta['mse_estimate'])} | {_g(smallest)} | {_g(r)}x"
-            f"{' (**reference error not negligible**)' if r < 10 else ''} |")
-
-    # verdict
-    add("\n## Verdict: best sampler per scene and metric\n")
-    add(f"Score: geometric mean of the sampler's value over `independent`'s at the same count, over the "
-        f"requested counts in {LOW[0]}-{LOW[1]} (low) and {HIGH[0]}-{HIGH[1]} (high) spp at which every "
-        "sampler has a value (`ldsampler` and `orthogonal` round 1 and 2 spp up to 4, so with them the "
-        "low range is scored at 4-16 spp; the counts used follow each entry). In brackets: the "
-        "runner-up's score over the best's, and independent's over the best's.\n")
-    add("| scene | metric | best at low spp | best at high spp |")
-    add("|---|---|---|---|")
-    for row in verdict(summary, cfg, samplers):
-        cells = []
-        for tag in ("low", "high"):
-            v = row[tag]
-            cells.append("n/a" if v is None else
-                         f"**{v['best']}** (2nd {v['second']} x{_g(v['ratio_second'])}, indep x{_g(v['vs_independent'])})"
-                         + (f" at {'/'.join(map(str, v['spp']))} spp" if v["spp"] else
-                            f"; each at its own counts: {', '.join(v['partial'])}"))
-        add(f"| {row['scene']} | {LABELS[row['metric']]} | {cells[0]} | {cells[1]} |")
-
-    # targets
-    add("\n## Targets for the dither-array sampler\n")
-    trows = targets(summary, cfg, samplers)
-    if not trows:
-        add("No `vcsampler` entry was measured in this run: the targets cannot be checked.")
-    else:
-        add("T1: lowest blurred MSE (σ = 1 px) of all samplers at 1-16 spp, at least 1.5x below "
-            "`independent` and below `zsobol`.\n")
-        add("| sampler | scene | spp | blurred MSE | best other | its value | indep / ours | zsobol / ours | met |")
-        add("|---|---|---|---|---|---|---|---|---|")
-        for r in (r for r in trows if r["target"] == "T1"):
-            star = "" if r["best_other_exact"] else "*"
-            add(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | {r['best_other']} | "
-                f"{_g(r['best_other_value'])}{star} | {_g(r['independent_ratio'])} | {_g(r['zsobol_ratio'])} | "
-                f"{'yes' if r['met'] else '**no**'} |")
-        add("\nT2: plain MSE never worse than `stratified` and within 15 % of `ldsampler` at every spp >= 4.\n")
-        add("| sampler | scene | spp | MSE | ours / stratified | ours / ldsampler | met |")
-        add("|---|---|---|---|---|---|---|")
-        for r in (r for r in trows if r["target"] == "T2"):
-            add(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | "
-                f"{_g(r['vs_stratified'])}{'' if r['stratified_exact'] else '*'} | "
-                f"{_g(r['vs_ldsampler'])}{'' if r['ldsampler_exact'] else '*'} | {'yes' if r['met'] else '**no**'} |")
-        add("\n| sampler | T1 met | T2 met |")
-        add("|---|---|---|")
-        for v in dict.fromkeys(r["sampler"] for r in trows):
-            cells = []
-            for t in ("T1", "T2"):
-                rs = [r for r in trows if r["target"] == t and r["sampler"] == v]
-                cells.append(f"{sum(r['met'] for r in rs)} of {len(rs)}")
-            add(f"| {v} | {cells[0]} | {cells[1]} |")
-
-    if "independent" in samplers:
-        add("\n## Overall ranking\n")
-        add("Geometric mean of the value over `independent`'s, over the (scene, requested count) points "
-            "at which every sampler has a value (`ldsampler` and `orthogonal` have none at 1 and 2 spp); "
-            "lower is better; the number of points in brackets. This is how the default options of "
-            "`vcsampler` are chosen.\n")
-        add("| sampler | blurred MSE σ=1, 1-16 spp | MSE, >= 4 spp |")
-        add("|---|---|---|")
-        for r in sorted(ranking(summary, cfg, samplers), key=lambda r: r["blur_low"]):
-            add(f"| {r['sampler']} | {_g(r['blur_low'])} ({r['blur_low_n']}) | {_g(r['mse_4up'])} ({r['mse_4up_n']}) |")
-
-    # per scene
-    for scene in cfg["scenes"]:
-        add(f"\n## Scene `{scene}`\n")
-        from .scenes import DESCRIPTIONS
-        add(DESCRIPTIONS.get(scene, "") + "\n")
-        plot_convergence(summary, scene, samplers, out / f"convergence_{scene}.png")
-        add(f"![convergence {scene}](convergence_{scene}.png)\n")
-        spec_spp = [n for n in crop_spp if any((scene, s, n) in data["spectra"] for s in samplers)]
-        if spec_spp:
-            plot_spectra(data["spectra"], summary, scene, samplers, spec_spp, cfg["size"],
-                         out / f"spectrum_{scene}.png")
-            add(f"![error spectra {scene}](spectrum_{scene}.png)\n")
-        plot_crops(data["images"], data["references"][scene][0], scene, samplers, crop_spp,
-                   out / f"crops_{scene}.png")
-        add(f"![crops {scene}](crops_{scene}.png)\n")
-        add("| sampler | spp | MSE ± 95% | relMSE | blur σ1 | gain σ1 | gain σ2 | low-freq | tiling max |")
-        add("|---|---|---|---|---|---|---|---|---|")
-        for s in samplers:
-            for k in sorted(k for k in summary if k[0] == scene and k[1] == s):
-                v = summary[k]
-                tiles = [v[t][0] for t in v if t.startswith("tiling") and math.isfinite(v[t][0])]
-                add(f"| {s} | {k[2]} | {_g(v['mse'][0])} ± {_g(v['mse'][1], 2)} | {_g(v['rel_mse'][0])} | "
-                    f"{_g(v['mse_blur1'][0])} | {_g(v['gain_blur1'][0])} | {_g(v['gain_blur2'][0])} | "
-                    f"{_g(v['lowfreq'][0])} | {_g(max(tiles)) if tiles else 'n/a'} |")
-        add("\nFitted log-log slopes of MSE (all rendered counts): " + ", ".join(
-            f"{s} {_g(metrics.loglog_slope(*curve(summary, scene, s, 'mse')))}" for s in samplers) + ".")
-
-    # the extra sections (vcsampler.harness.sections): after the scenes, which the env section cites
-    extra = data.get("sections") or {}
-    if extra.get("envlights"):
-        from .sections import envlights_markdown
-        add("\n" + envlights_markdown(extra["envlights"]))
-    if extra.get("battery"):
-        from .sections import battery_markdown
-        add("\n" + battery_markdown(extra["battery"]))
-
-    # timing
-    add("\n## Render time\n")
-    add("Median seconds per render (seeds >= 1; seed 0 pays the kernel compilation), over all scenes, "
-        "by real sample count. Timings taken on a shared machine are indicative only.\n")
-    counts = sorted({k[2] for k in summary})
-    add("| sampler | " + " | ".join(str(c) for c in counts) + " |")
-    add("|---|" + "---|" * len(counts))
-    for s in samplers:
-        cells = []
-        for c in counts:
-            ts = [v["time_s"] for k, v in summary.items() if k[1] == s and k[2] == c]
-            cells.append(_g(float(np.median(ts)), 2) if ts else "")
-        add(f"| {s} | " + " | ".join(cells) + " |")
-    add("\nTiling check: `tiling max` is the largest, over the periods 16/32/64/128 px smaller than the "
-        "film, of the mean error power on that period's frequency lattice over the power off it "
-        "(1 = no periodic component).\n")
-    text = "\n".join(L) + "\n"
-    _write_text(out / "report.md", text)
-    return out / "report.md"
+        lines += _scene_section(data, cfg, summary, samplers, scene, out)
+    lines += [*_extra_sections(data), *_timing_section(summary, samplers)]
+    return write_text(out / "report.md", "\n".join(lines) + "\n")

@@ -2,10 +2,11 @@
 
 Work is split into *tasks*, one per (scene, sampler entry, sample count) covering all seeds, and run
 in a pool of ``jobs`` spawned processes (Mitsuba / Dr.Jit are not fork-safe); each worker gets
-``max(2, cpu_count // jobs)`` Dr.Jit threads (one thread deadlocks Mitsuba's envmap loading).  Every finished render is one ``.npz`` file in the render
-cache (its measures as JSON, its radially averaged error spectrum and, for seed 0 at the crop sample
-counts, the image itself), written atomically, so an interrupted run resumes where it stopped and
-a re-run with more seeds or samplers only renders what is new.
+``max(2, cpu_count // jobs)`` Dr.Jit threads (one thread deadlocks Mitsuba's envmap loading). Every
+finished render is one ``.npz`` file in the render cache (its measures as JSON, its radially
+averaged error spectrum and, for seed 0 at the crop sample counts, the image itself), written
+atomically, so an interrupted run resumes where it stopped and a re-run with more seeds or samplers
+only renders what is new.
 
 Sample counts: ``stratified``, ``multijitter`` and ``orthogonal`` round the count up to a square
 and ``ldsampler`` to a power of 4; the runner asks each sampler for its real count first
@@ -25,6 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import samplers
+from ..io import atomic_write
+from ..variants import variant
 from . import entries, metrics, references, scenes
 
 LADDER = (1, 2, 4, 8, 16, 32, 64, 128, 256)
@@ -103,7 +107,7 @@ def render_path(cache, scene, size, ref_spp, entry, tag, spp: int, seed: int) ->
 
 
 def save_render(path: Path, record: dict, spectrum: np.ndarray, image: np.ndarray | None) -> None:
-    from ..mask import _atomic_write
+    """Store one render's measures (and, for the crops, its image) as one compressed ``.npz``, atomically."""
     arrays = {"record": np.array(json.dumps(record)), "spectrum": np.asarray(spectrum, dtype=np.float64)}
     if image is not None:
         arrays["image"] = np.asarray(image, dtype=np.float16)
@@ -112,10 +116,11 @@ def save_render(path: Path, record: dict, spectrum: np.ndarray, image: np.ndarra
         buf = io.BytesIO()
         np.savez_compressed(buf, **arrays)
         Path(tmp).write_bytes(buf.getvalue())
-    _atomic_write(path, write)
+    atomic_write(path, write)
 
 
 def load_render(path) -> tuple[dict, np.ndarray, np.ndarray | None]:
+    """``(record, spectrum, image or None)`` of a render stored by :func:`save_render`."""
     with np.load(path, allow_pickle=False) as z:
         rec = json.loads(str(z["record"]))
         spec = np.array(z["spectrum"])
@@ -131,12 +136,11 @@ _REFS: dict = {}
 
 def init_worker(threads: int | None = None) -> None:
     """Select the Mitsuba variant (and the Dr.Jit thread count) in a worker process."""
-    import vcsampler
-    vcsampler.variant()
+    variant()
     if threads:
         import drjit as dr
         dr.set_thread_count(int(threads))
-    entries._register_project_samplers()
+    samplers.register()
 
 
 def reference_task(cache: str, scene: str, size: int, ref_spp: int, batches: int) -> dict:
@@ -225,11 +229,12 @@ def _bar(total, desc, enabled):
 def run(cfg: EvalConfig) -> dict:
     """Render everything ``cfg`` asks for (resuming from the cache) and return the collected data:
     ``{"records": [...], "spectra": {(scene, entry, spp): [...]}, "images": {...},
-    "references": {scene: (image, meta)}, "sections": {"battery": ..., "envlights": ...}
-    (:func:`.sections.compute`), "wall_s": seconds, "rendered": count}``."""
-    import vcsampler
-    vcsampler.variant()
-    entries._register_project_samplers()
+    "references": {scene: (image, meta)}, "config": ..., "wall_s": seconds, "rendered": count}``.
+
+    The first stage of the evaluation; :func:`vcsampler.harness.sections.compute` and
+    :func:`vcsampler.harness.report.write_report` are the others (:func:`.pipeline.evaluate` runs all three)."""
+    variant()
+    samplers.register()
     t0 = time.perf_counter()
     Path(cfg.cache).mkdir(parents=True, exist_ok=True)
     tasks = plan(cfg)
@@ -261,8 +266,6 @@ def run(cfg: EvalConfig) -> dict:
                 for f in as_completed(futs):
                     bar.update(f.result())
     data = collect(cfg, tasks)
-    from . import sections
-    data["sections"] = sections.compute(cfg)
     data["wall_s"] = time.perf_counter() - t0
     data["rendered"] = n_todo
     return data

@@ -1,13 +1,13 @@
 """The harness's test scenes, built procedurally as Mitsuba scene dicts (nothing downloaded).
 
-Each scene stresses other sample dimensions (issue 5):
+Each scene stresses other sample dimensions:
 
 ``cornell``
     The Cornell box (``mi.cornell_box()`` geometry), area light, ``path`` tracer with ``max_depth``
     8: pixel jitter plus many bounce dimensions.
 ``envmap``
     A diffuse and a glossy (rough conductor) sphere on a diffuse ground, lit only by a procedural
-    HDR sky with a sun (``vcsampler.envmap.sky_envmap``, written once as an OpenEXR file into the
+    HDR sky with a sun (``vcsampler.envlight.envmap.sky_envmap``, written once as an OpenEXR file into the
     asset cache), ``direct`` integrator (one emitter and one BSDF sample, MIS): the emitter sample
     goes through the envmap's hierarchical warp.
 ``dof_motion``
@@ -29,6 +29,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..validation import check_int
+
 SCENES = ("cornell", "envmap", "dof_motion", "soft_shadow")
 SCENE_VERSION = 2  # bump when a scene changes: it is part of every cache key
 MIN_SIZE, MAX_SIZE = 8, 1024
@@ -48,13 +50,8 @@ def check_scene(name: str) -> str:
 
 
 def check_size(size) -> int:
-    try:
-        s = int(size)
-    except (TypeError, ValueError):
-        raise ValueError(f"size must be an integer number of pixels in [{MIN_SIZE}, {MAX_SIZE}], got {size!r}") from None
-    if s != size or not (MIN_SIZE <= s <= MAX_SIZE):
-        raise ValueError(f"size must be an integer number of pixels in [{MIN_SIZE}, {MAX_SIZE}], got {size!r}")
-    return s
+    """The film side in pixels: an integer in ``[MIN_SIZE, MAX_SIZE]``."""
+    return check_int(size, "size (pixels)", MIN_SIZE, MAX_SIZE)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -109,7 +106,7 @@ def envmap_path(assets_dir) -> Path:
     """The sky-with-sun EXR (written on first use into ``assets_dir``, atomically)."""
     path = Path(assets_dir) / ENVMAP_FILE
     if not path.exists():
-        from ..envmap import sky_envmap, write_envmap
+        from ..envlight.envmap import sky_envmap, write_envmap
         img = sky_envmap(width=256, height=128, sun_elevation=40.0, sun_azimuth=60.0,
                          sun_radius=2.0, sun_radiance=500.0, sky_radiance=1.0)
         write_envmap(path, img)

@@ -1,10 +1,10 @@
 """The two extra sections of the harness report: the sampler test battery and the environment lights.
 
-* Battery (issue 7): :func:`vcsampler.check_draw.check_sampler` on every sampler entry the harness
+* Battery: :func:`vcsampler.check.check_sampler` on every sampler entry the harness
   evaluated (the entry's plugin dict from :func:`entries.parse_entry`, as the renders use it), at
   16 spp, 16 dimensions, on an 8x8 film, over :data:`BATTERY_SEEDS` seeds (200; 60 in quick mode).
-* Environment lights (issue 6, only when the ``envmap`` scene is evaluated):
-  :func:`vcsampler.envlight_eval.run_measurements` with :data:`ENVLIGHT_FULL` (the settings of
+* Environment lights (only when the ``envmap`` scene is evaluated):
+  :func:`vcsampler.envlight.measure.run_measurements` with :data:`ENVLIGHT_FULL` (the settings of
   ``eval/envlights.py``) or :data:`ENVLIGHT_QUICK`.
 
 Both run in spawned worker processes (Mitsuba is not fork-safe), so a sampler that crashes its
@@ -24,7 +24,11 @@ from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 from pathlib import Path
 
+from ..check import BatteryReport, check_sampler, summary_markdown
+from ..envlight import measure
+from ..io import write_text
 from . import entries
+from .runner import init_worker
 
 #: seeds of the battery: full run, quick run
 BATTERY_SEEDS = {"full": 200, "quick": 60}
@@ -69,11 +73,11 @@ def envlight_tag() -> str:
     import mitsuba as mi
     pkg = Path(__file__).resolve().parents[1]
     h = hashlib.sha1()
-    for f in (pkg / "envlight.py", pkg / "envmap.py", pkg / "envlight_eval.py", pkg / "mask.py",
-              pkg / "void_and_cluster.py", pkg / "harness" / "scenes.py", pkg / "harness" / "metrics.py"):
-        if f.exists():
-            h.update(f.name.encode())
-            h.update(f.read_bytes())
+    files = (sorted((pkg / "envlight").glob("*.py")) + sorted((pkg / "masks").glob("*.py"))
+             + [pkg / "harness" / "scenes.py", pkg / "harness" / "metrics.py"])
+    for f in files:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
     return f"mi{mi.__version__}-{h.hexdigest()[:10]}"
 
 
@@ -85,9 +89,7 @@ def envlight_path(cache, settings: dict) -> Path:
 
 
 def _write_json(path: Path, obj) -> None:
-    from ..mask import _atomic_write
-    path.parent.mkdir(parents=True, exist_ok=True)
-    _atomic_write(path, lambda tmp: Path(tmp).write_text(json.dumps(obj, indent=1)))
+    write_text(path, json.dumps(obj, indent=1))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -95,9 +97,7 @@ def _write_json(path: Path, obj) -> None:
 
 def battery_task(entry: str, seeds: int, path: str) -> dict:
     """Run the battery on ``entry`` (its plugin dict, as the harness renders it) and store the JSON."""
-    from .runner import init_worker
     init_worker(2)
-    from ..check_draw import check_sampler
     name, opts = entries.parse_entry(entry)
     rep = check_sampler({"type": name, **opts}, spp=BATTERY_SPP, dims=BATTERY_DIMS, seeds=seeds,
                         width=BATTERY_WIDTH, height=BATTERY_HEIGHT, name=entry)
@@ -108,13 +108,11 @@ def battery_task(entry: str, seeds: int, path: str) -> dict:
 
 def envlight_task(settings: dict, path: str) -> dict:
     """Run the env-light measurements with ``settings`` and store ``{"results", "meta"}`` as JSON."""
-    from .runner import init_worker
     init_worker(2)
-    from .. import envlight_eval
     s = settings
     text = f"{s['size']}x{s['size']} px, {s['seeds']} seeds, counts {'/'.join(map(str, s['counts']))}, " \
            f"{s['mc_spp']}-spp Mitsuba cross-check"
-    results, meta = envlight_eval.run_measurements(s["size"], s["seeds"], s["mc_spp"], s["counts"],
+    results, meta = measure.run_measurements(s["size"], s["seeds"], s["mc_spp"], s["counts"],
                                                    args_text=text)
     d = {"results": results, "meta": meta, "settings": {**s, "counts": list(s["counts"])}}
     _write_json(Path(path), d)
@@ -124,7 +122,7 @@ def envlight_task(settings: dict, path: str) -> dict:
 # --------------------------------------------------------------------------------------------------
 # driver
 
-def _run_isolated(tasks: dict, jobs: int) -> tuple[dict, dict]:
+def run_isolated(tasks: dict, jobs: int) -> tuple[dict, dict]:
     """Run ``{key: (fn, args)}`` in spawned workers: ``({key: result}, {key: error text})``."""
     ctx = get_context("spawn")
     done, errors = {}, {}
@@ -140,7 +138,8 @@ def _run_isolated(tasks: dict, jobs: int) -> tuple[dict, dict]:
                 except BrokenProcessPool:
                     broken = True
                 except Exception as exc:  # a Python error in the task: report it
-                    errors[k] = f"{type(exc).__name__}: {str(exc).strip().splitlines()[-1][:200] if str(exc).strip() else ''}"
+                    text = str(exc).strip()
+                    errors[k] = f"{type(exc).__name__}: {text.splitlines()[-1][:200] if text else ''}"
         return broken
 
     keys = list(tasks)
@@ -156,8 +155,8 @@ def compute(cfg) -> dict:
     """The data of the two sections for ``cfg`` (cached): ``{"battery": {...} or None,
     "envlights": {...} or None}``; each holds its results, settings and the failures."""
     extra = cfg.extra or {}
-    want_battery = getattr(cfg, "battery", False)
-    want_env = getattr(cfg, "envlights", False) and "envmap" in cfg.scenes
+    want_battery = cfg.battery
+    want_env = cfg.envlights and "envmap" in cfg.scenes
     out = {"battery": None, "envlights": None}
     if not (want_battery or want_env):
         return out
@@ -179,7 +178,7 @@ def compute(cfg) -> dict:
             tasks[("envlights",)] = (envlight_task, (st, str(p)))
     # the env lights are the longest task: first, so the battery fills the other workers
     tasks = dict(sorted(tasks.items(), key=lambda kv: kv[0][0] != "envlights"))
-    done, errors = _run_isolated(tasks, cfg.jobs)
+    done, errors = run_isolated(tasks, cfg.jobs)
     done.update(cached)
     if want_battery:
         out["battery"] = {"seeds": seeds, "spp": BATTERY_SPP, "dims": BATTERY_DIMS,
@@ -214,8 +213,7 @@ BATTERY_INTRO = (
 
 
 def battery_markdown(bat: dict, heading: str = "##") -> str:
-    from ..check import BatteryReport, summary_markdown
-    out = [f"{heading} Sampler test battery (issue 7)", "",
+    out = [f"{heading} Sampler test battery: uniformity, pairs, strata, seeds and contract of every entry", "",
            BATTERY_INTRO.format(spp=bat["spp"], dims=bat["dims"], w=bat["width"], h=bat["height"],
                                 seeds=bat["seeds"]), ""]
     reps = [BatteryReport.from_dict(d) for d in bat["reports"].values()]
@@ -234,8 +232,7 @@ def battery_markdown(bat: dict, heading: str = "##") -> str:
 
 
 def envlights_markdown(env: dict, heading: str = "##") -> str:
-    from .. import envlight_eval
     if env["data"] is None:
-        return (f"{heading} Environment lighting: dither-array light sets (issue 6)\n\n"
+        return (f"{heading} Environment lighting: RMSE of dither-array light sets and baselines\n\n"
                 f"Not measured: {env['error'] or 'no result'}.\n")
-    return envlight_eval.summary_markdown(env["data"]["results"], env["data"]["meta"], heading)
+    return measure.summary_markdown(env["data"]["results"], env["data"]["meta"], heading)

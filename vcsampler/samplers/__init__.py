@@ -14,22 +14,25 @@ then ``scene = vcsampler.load_file("scene.xml")`` and ``mi.render(scene)``.
 """
 from __future__ import annotations
 
-from .binding import FilmGrid, UnboundSamplerError, film_grid  # noqa: F401
+import importlib
 
-#: plugin name -> factory(mi, dr) of the plugin class for the active variant
-PLUGINS = {}
+from ..variants import variant
+from .base import variant_class
+from .binding import FilmGrid, UnboundSamplerError, film_grid
+
+__all__ = ["BUILTIN", "PLUGINS", "FilmGrid", "UnboundSamplerError", "bind", "film_grid", "load_dict", "load_file",
+           "plugin_class", "register"]
+
+#: Mitsuba's own samplers (the baselines of the evaluation and of the test battery)
+BUILTIN = ("independent", "stratified", "multijitter", "orthogonal", "ldsampler")
+#: this package's plugins: name -> (module of this package, plain plugin class)
+PLUGINS = {"vcsampler": ("vcsampler", "VCSampler"), "bestcandidate": ("bestcandidate", "BestCandidateSampler"),
+           "zsobol": ("zsobol", "ZSobolSampler")}
 
 
-def _factories():
-    from .bestcandidate import bestcandidate_class
-    from .vcsampler import vcsampler_class
-    out = {"vcsampler": vcsampler_class, "bestcandidate": bestcandidate_class}
-    try:
-        from .zsobol import zsobol_class
-        out["zsobol"] = zsobol_class
-    except ImportError:  # pragma: no cover - zsobol module absent
-        pass
-    return out
+def _plain_class(name: str) -> type:
+    module, cls = PLUGINS[name]
+    return getattr(importlib.import_module(f".{module}", __name__), cls)
 
 
 _registered: set[str] = set()
@@ -37,15 +40,12 @@ _registered: set[str] = set()
 
 def register() -> list[str]:
     """Register the sampler plugins for the active Mitsuba variant; returns their names."""
-    import drjit as dr
     import mitsuba as mi
     if mi.variant() is None:
-        from ..variants import variant
         variant()
     names = []
-    for name, factory in _factories().items():
-        cls = factory(mi, dr)
-        PLUGINS[name] = factory
+    for name in PLUGINS:
+        cls = variant_class(_plain_class(name))
         mi.register_sampler(name, (lambda c: (lambda props: c(props)))(cls))
         names.append(name)
     _registered.add(mi.variant())
@@ -59,15 +59,14 @@ def _ensure_registered():
 
 
 def plugin_class(name: str):
-    """The Python class of plugin ``name`` for the active variant."""
-    import drjit as dr
-    import mitsuba as mi
+    """The ``mi.Sampler`` class of plugin ``name`` for the active variant."""
     _ensure_registered()
-    return _factories()[name](mi, dr)
+    return variant_class(_plain_class(name))
 
 
 def is_screen_sampler(sampler) -> bool:
-    return hasattr(sampler, "bind_film") and hasattr(sampler, "_grid")
+    """Is ``sampler`` one of this package's screen-space samplers (which must be bound to a film)?"""
+    return hasattr(sampler, "bind_film") and hasattr(sampler, "film_grid")
 
 
 def bind(scene_or_sensor, block_size: int | None = None):

@@ -1,17 +1,28 @@
 """The Mitsuba glue shared by the screen-space samplers: properties, film binding, per-lane state.
 
-:func:`screen_sampler_class` builds (once per Mitsuba variant, since ``mi.Sampler`` differs per
-variant) a ``mi.Sampler`` subclass that knows, for every lane, the pixel it renders and the index of
-its sample in that pixel (see :mod:`vcsampler.samplers.binding`).  Plugins derive from it and
-implement ``_configure(props)``, ``_seed_pixels(lx, ly)`` and ``_sample_1d()`` / ``_sample_2d()``,
-computing values with the array helpers of :class:`JitOps` / :class:`NumpyOps`, which let the same
-arithmetic run on Dr.Jit arrays (wavefront variants) and on 1-element numpy arrays (scalar variants).
+:class:`ScreenSampler` is a plain Python class holding everything the three plugins share: it knows,
+for every lane, the pixel it renders and the index of its sample in that pixel (see
+:mod:`vcsampler.samplers.binding`).  A plugin is a subclass that implements
+
+* ``read_parameters(props)`` -- a classmethod, the one place its properties are read (as pbrt-v4's
+  ``Create(ParameterDictionary)``): it returns a frozen parameter object, checked on reading;
+* ``_configure(params)``, ``_seed_pixels(lx, ly)``, ``_on_sample_count()`` and ``_sample_1d()`` /
+  ``_sample_2d()``, computing values with the array helpers of :class:`JitOps` / :class:`NumpyOps`,
+  which let the same arithmetic run on Dr.Jit arrays (wavefront variants) and on 1-element numpy
+  arrays (scalar variants).
+
+``mi.Sampler`` is a different (nanobind) class in every Mitsuba variant and accepts no second base
+class, so :func:`variant_class` specialises a plugin for the active variant: it builds (once per
+variant) a ``mi.Sampler`` subclass whose namespace is the plugin's, with the variant's ``mi`` and
+``dr`` modules as class attributes.  Inside the plain classes, calls to ``mi.Sampler`` go through
+``self.mi.Sampler`` (never ``super()``, which would name the plain class).
 
 State kept in Dr.Jit arrays (so that symbolic loops carry it and a new seed or pass changes data, not
 the kernel): ``_dim`` (dimension counter), ``_key`` (hash of the ``seed`` property and the render
 seed), ``_rkey`` (``_key`` combined with the round, see below), ``_jbase`` and per lane ``_s`` (the
 sample index of the lane in its pixel is ``_jbase + _s``), ``_pixkey`` (a hash of the absolute pixel
-coordinates) plus what the plugin adds in ``_seed_pixels``.
+coordinates) plus what the plugin adds in ``_seed_pixels``.  Constant tables live in ``_tables``
+(a plain holder outside the traversed attributes).
 
 Rounds: the ``sample_count`` samples of a pixel form one stratified *round*.  Mitsuba's multi-pass
 renders step through the round (pass ``k`` holds samples ``k * spp_per_pass ...``), so a multi-pass
@@ -20,32 +31,20 @@ render draws exactly the samples of the single-pass render; a caller that advanc
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from ..points.sobol import reverse_bits32
 from . import hashing
-from .binding import (FilmGrid, UnboundSamplerError, auto_block_size, decode_scalar_seed, film_grid,
-                      lane_layout)
-
-_CLASSES: dict[tuple[str, str], type] = {}
-
-
-def per_variant(name: str):
-    """Decorator: build a plugin class once per Mitsuba variant (``build(mi, dr)``) and cache it."""
-    def decorate(build):
-        def get(mi, dr):
-            key = (mi.variant(), name)
-            if key not in _CLASSES:
-                _CLASSES[key] = build(mi, dr)
-            return _CLASSES[key]
-        get.__doc__ = build.__doc__
-        get.__name__ = build.__name__
-        return get
-    return decorate
+from .binding import FilmGrid, UnboundSamplerError, auto_block_size, decode_scalar_seed, film_grid, lane_layout
 
 #: a wavefront of one lane is Mitsuba resetting the sampler (``mi.render`` calls ``seed(0, 1)`` after
 #: rendering); it is served as pixel (0, 0) of the grid
 RESET_WAVEFRONT = 1
 
+
+# ---- array helpers ---------------------------------------------------------------------------------
 
 class JitOps:
     """Array helpers for Dr.Jit ``UInt32`` / ``Float`` values of the active wavefront variant."""
@@ -69,6 +68,9 @@ class JitOps:
         if n & (n - 1) == 0:
             return hashing.permute_pow2(j, n, seed)
         return self.mi.permute_kensler(j, n, seed)
+
+    def brev(self, v):
+        return self.dr.brev(v)
 
     def to_float(self, v):
         return self.mi.Float(v >> 8) * (1.0 / 16777216.0)
@@ -100,6 +102,9 @@ class NumpyOps:
         return np.array([f(int(a), n, int(b)) for a, b in zip(j.ravel(), seed.ravel())],
                         dtype=np.uint32).reshape(j.shape)
 
+    def brev(self, v):
+        return reverse_bits32(v)
+
     def to_float(self, v):
         return (np.asarray(v, np.uint32) >> 8).astype(np.float32) * np.float32(1.0 / 16777216.0)
 
@@ -114,219 +119,306 @@ def mitsuba_thread_count(dr) -> int:
     return max(1, int(dr.thread_count())) + 1
 
 
-def _int_prop(props, name, default, minimum=None):
-    if name not in props:
-        return default
-    v = props.get(name)
-    if isinstance(v, float) and v.is_integer():
-        v = int(v)
-    if not isinstance(v, int) or isinstance(v, bool) or (minimum is not None and v < minimum):
-        lim = f" >= {minimum}" if minimum is not None else ""
-        raise ValueError(f"property '{name}' must be an integer{lim}, got {v!r}")
-    return v
-
-
 def check_sample_count(spp) -> int:
     if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or not 1 <= spp < 2 ** 31:
         raise ValueError(f"sample_count must be an integer in [1, 2**31), got {spp!r}")
     return int(spp)
 
 
-@per_variant("base")
-def screen_sampler_class(mi, dr):
-    """The shared base ``mi.Sampler`` subclass for the active variant (cached)."""
+# ---- properties --------------------------------------------------------------------------------------
 
-    jit = dr.is_jit_v(mi.Float)
+class PropertyReader:
+    """Typed, checked reads of a plugin's ``mi.Properties`` (used by each plugin's ``read_parameters``).
 
-    class ScreenSpaceSampler(mi.Sampler):
-        PLUGIN = "screen-space sampler"
+    A property that is absent gives the default; a present one is read (which marks it as used for
+    Mitsuba's "unreferenced property" check) and checked, raising ``ValueError`` naming the property.
+    """
 
-        def __init__(self, props=None):
-            props = mi.Properties() if props is None else props
-            super().__init__(props)
-            self._jit = jit
-            self._ops = JitOps(mi, dr) if jit else NumpyOps(mi)
-            self._spp = check_sample_count(_int_prop(props, "sample_count", 4))
-            self._base_seed = _int_prop(props, "seed", 0, minimum=0) & hashing.U32_MASK
-            w = _int_prop(props, "film_width", None, minimum=1)
-            h = _int_prop(props, "film_height", None, minimum=1)
-            if (w is None) != (h is None):
-                raise ValueError(f"{self.PLUGIN}: give both film_width and film_height, or neither")
-            self._grid = None if w is None else FilmGrid(w, h, _int_prop(props, "film_offset_x", 0),
-                                                         _int_prop(props, "film_offset_y", 0))
-            self._block_size = _int_prop(props, "block_size", 0, minimum=0)
-            self._tables = Tables()
-            self._configure(props)
-            self._seeded = False
-            self._passes = 0
-            self._spp_pp = 1
+    def __init__(self, props, plugin: str):
+        self.props, self.plugin = props, plugin
 
-        # ---- to override --------------------------------------------------------------------
-        def _configure(self, props):
-            pass
+    def __contains__(self, name: str) -> bool:
+        return name in self.props
 
-        def _seed_pixels(self, lx, ly):
-            """Per-lane state from grid pixel coordinates ``lx, ly`` (UInt32 / uint32 arrays)."""
+    def get(self, name: str, default=None):
+        """The raw value (as Mitsuba stores it), or ``default`` when absent."""
+        return self.props.get(name) if name in self.props else default
 
-        def _on_sample_count(self):
-            """Rebuild tables that depend on ``self._spp``."""
+    def integer(self, name: str, default, minimum: int | None = None, maximum: int | None = None):
+        """An integer property (a float holding an integer counts); ``default`` when absent."""
+        if name not in self.props:
+            return default
+        v = self.props.get(name)
+        if isinstance(v, float) and v.is_integer():
+            v = int(v)
+        bad_range = isinstance(v, int) and ((minimum is not None and v < minimum)
+                                            or (maximum is not None and v > maximum))
+        if not isinstance(v, int) or isinstance(v, bool) or bad_range:
+            lim = (f" in [{minimum}, {maximum}]" if minimum is not None and maximum is not None else
+                   f" >= {minimum}" if minimum is not None else f" <= {maximum}" if maximum is not None else "")
+            raise ValueError(f"{self.plugin}: property '{name}' must be an integer{lim}, got {v!r}")
+        return v
 
-        def _sample_1d(self):
-            raise NotImplementedError
 
-        def _sample_2d(self):
-            raise NotImplementedError
+@dataclass(frozen=True)
+class ScreenParameters:
+    """The properties every screen-space sampler reads (see the plugins' parameter tables)."""
 
-        # ---- binding ------------------------------------------------------------------------
-        def bind_film(self, film_or_grid, block_size=None):
-            """Bind to a Mitsuba film (or a :class:`FilmGrid`); ``block_size``: the integrator's (scalar variants)."""
-            self._grid = film_or_grid if isinstance(film_or_grid, FilmGrid) else film_grid(film_or_grid)
-            if block_size is not None:
-                self._block_size = int(block_size)
-            self._seeded = False
+    sample_count: int = 4
+    seed: int = 0
+    grid: FilmGrid | None = None
+    block_size: int = 0
 
-        @property
-        def film_grid(self):
-            return self._grid
+    @classmethod
+    def read(cls, props: PropertyReader) -> ScreenParameters:
+        spp = check_sample_count(props.integer("sample_count", 4))
+        seed = props.integer("seed", 0, minimum=0) & hashing.U32_MASK
+        w = props.integer("film_width", None, minimum=1)
+        h = props.integer("film_height", None, minimum=1)
+        if (w is None) != (h is None):
+            raise ValueError(f"{props.plugin}: give both film_width and film_height, or neither")
+        grid = None if w is None else FilmGrid(w, h, props.integer("film_offset_x", 0),
+                                                props.integer("film_offset_y", 0))
+        return cls(spp, seed, grid, props.integer("block_size", 0, minimum=0))
 
-        # ---- Mitsuba interface ----------------------------------------------------------------
-        def set_sample_count(self, spp):
-            spp = check_sample_count(spp)
-            super().set_sample_count(spp)
-            if spp != self._spp:
-                self._spp = spp
-                self._on_sample_count()
 
-        def sample_count(self):
-            return self._spp
+def pixel_key(ax, ay):
+    """Hash of absolute film pixel coordinates (UInt32 / uint32 arrays): the per-pixel key."""
+    return hashing.combine(hashing.mix32(ax), ay)
 
-        def seed(self, seed, wavefront_size=0xFFFFFFFF):
-            if self._grid is None:
-                raise UnboundSamplerError(
-                    f"{self.PLUGIN}: the sampler does not know the film it renders; load the scene with "
-                    f"vcsampler.load_file(...) / vcsampler.load_dict(...), call vcsampler.bind(scene) after "
-                    f"mi.load_file, or give the sampler film_width and film_height properties")
-            super().seed(seed, wavefront_size)
-            ops, grid = self._ops, self._grid
-            if self._jit:
-                ws = int(wavefront_size)
-                if ws == RESET_WAVEFRONT and grid.pixel_count > 1:
-                    spp_pp = 1
-                else:
-                    spp_pp = lane_layout(grid, ws, self._spp)
-                idx = dr.arange(mi.UInt32, ws)
-                if spp_pp & (spp_pp - 1) == 0:
-                    pix = idx >> (spp_pp.bit_length() - 1)
-                else:
-                    pix = idx // spp_pp
-                s = idx - pix * spp_pp
-                ly = pix // grid.width
-                lx = pix - ly * grid.width
-                seed_u = seed if isinstance(seed, mi.UInt32) else mi.UInt32(int(seed) & hashing.U32_MASK)
-                key = hashing.combine(hashing.mix32(mi.UInt32(self._base_seed)), seed_u)
-                dr.make_opaque(key)
-                self._key = key
-                self._s = s
-            else:
+
+# ---- the shared sampler ------------------------------------------------------------------------------
+
+class ScreenSampler:
+    """Plain-Python part of the screen-space samplers; :func:`variant_class` makes it a ``mi.Sampler``.
+
+    Subclasses set :attr:`PLUGIN` and implement the hooks listed in the module docstring.
+    """
+
+    PLUGIN = "screen-space sampler"
+    #: the Mitsuba and Dr.Jit modules of the variant and whether it is a JIT (wavefront) one; set by
+    #: :func:`variant_class`
+    mi = dr = None
+    _jit = False
+
+    def __init__(self, props=None):
+        mi = self.mi
+        props = mi.Properties() if props is None else props
+        mi.Sampler.__init__(self, props)
+        self._ops = JitOps(mi, self.dr) if self._jit else NumpyOps(mi)
+        self._tables = Tables()
+        self._seeded = False
+        self._passes = 0
+        self._spp_pp = 1
+        self._configure(self.read_parameters(PropertyReader(props, self.PLUGIN)))
+
+    # ---- to override --------------------------------------------------------------------------
+    @classmethod
+    def read_parameters(cls, props: PropertyReader):
+        """Every property of the plugin, read and checked in one place (override to add options)."""
+        return ScreenParameters.read(props)
+
+    def _configure(self, params: ScreenParameters) -> None:
+        self._spp = params.sample_count
+        self._base_seed = params.seed
+        self._grid = params.grid
+        self._block_size = params.block_size
+
+    def _seed_pixels(self, lx, ly):
+        """Per-lane state from grid pixel coordinates ``lx, ly`` (UInt32 / uint32 arrays)."""
+
+    def _on_sample_count(self):
+        """Rebuild tables that depend on ``self._spp``."""
+
+    def _sample_1d(self):
+        raise NotImplementedError
+
+    def _sample_2d(self):
+        raise NotImplementedError
+
+    def _extra_state(self):
+        return ()
+
+    # ---- binding --------------------------------------------------------------------------------
+    def bind_film(self, film_or_grid, block_size=None):
+        """Bind to a Mitsuba film (or a :class:`FilmGrid`); ``block_size``: the integrator's (scalar variants)."""
+        self._grid = film_or_grid if isinstance(film_or_grid, FilmGrid) else film_grid(film_or_grid)
+        if block_size is not None:
+            self._block_size = int(block_size)
+        self._seeded = False
+
+    @property
+    def film_grid(self):
+        return self._grid
+
+    @property
+    def seed_property(self) -> int:
+        """The ``seed`` property (combined with every render seed)."""
+        return self._base_seed
+
+    def render_key(self, render_seed: int) -> int:
+        """The key of a render with seed ``render_seed`` (the same in wavefront and scalar variants)."""
+        return hashing.combine_int(hashing.mix32_int(self._base_seed), int(render_seed) & hashing.U32_MASK)
+
+    # ---- Mitsuba interface ------------------------------------------------------------------------
+    def set_sample_count(self, spp):
+        spp = check_sample_count(spp)
+        self.mi.Sampler.set_sample_count(self, spp)
+        if spp != self._spp:
+            self._spp = spp
+            self._on_sample_count()
+
+    def sample_count(self):
+        return self._spp
+
+    def seed(self, seed, wavefront_size=0xFFFFFFFF):
+        mi, dr = self.mi, self.dr
+        if self._grid is None:
+            raise UnboundSamplerError(
+                f"{self.PLUGIN}: the sampler does not know the film it renders; load the scene with "
+                f"vcsampler.load_file(...) / vcsampler.load_dict(...), call vcsampler.bind(scene) after "
+                f"mi.load_file, or give the sampler film_width and film_height properties")
+        mi.Sampler.seed(self, seed, wavefront_size)
+        ops, grid = self._ops, self._grid
+        if self._jit:
+            ws = int(wavefront_size)
+            if ws == RESET_WAVEFRONT and grid.pixel_count > 1:
                 spp_pp = 1
-                block = self._block_size or auto_block_size(grid.width, grid.height, mitsuba_thread_count(dr))
-                pos = decode_scalar_seed(int(seed), grid, block)
-                lx_i, ly_i, render_seed = pos if pos is not None else (0, 0, 0)
-                lx, ly = ops.u32([lx_i]), ops.u32([ly_i])
-                # the seed value encodes pixel and render seed (see decode_scalar_seed): the key is the
-                # one a wavefront render with that seed uses, so both variants draw the same samples
-                self._key = ops.u32([hashing.combine_int(hashing.mix32_int(self._base_seed), render_seed)])
-                self._s = ops.u32([0])
-            self._spp_pp = spp_pp
-            ax = lx + ops.u32(grid.origin_x & hashing.U32_MASK)
-            ay = ly + ops.u32(grid.origin_y & hashing.U32_MASK)
-            self._pixkey = hashing.combine(hashing.mix32(ax), ay)
-            self._seed_pixels(lx, ly)
-            self._passes = 0
-            self._set_pass_state()
-            self._seeded = True
-
-        def _set_pass_state(self):
-            """``_jbase`` and ``_rkey`` from the Python-side pass count (called by seed / advance)."""
-            ops = self._ops
-            first = self._passes * self._spp_pp
-            rnd, jbase = divmod(first, self._spp)
-            if self._jit:
-                self._jbase = dr.opaque(mi.UInt32, jbase)
-                self._rkey = hashing.combine(self._key, dr.opaque(mi.UInt32, rnd))
-                self._dim = mi.UInt32(0)
             else:
-                self._jbase = ops.u32([jbase])
-                self._rkey = hashing.combine(self._key, ops.u32([rnd]))
-                self._dim = ops.u32([0])
+                spp_pp = lane_layout(grid, ws, self._spp)
+            idx = dr.arange(mi.UInt32, ws)
+            if spp_pp & (spp_pp - 1) == 0:
+                pix = idx >> (spp_pp.bit_length() - 1)
+            else:
+                pix = idx // spp_pp
+            s = idx - pix * spp_pp
+            ly = pix // grid.width
+            lx = pix - ly * grid.width
+            seed_u = seed if isinstance(seed, mi.UInt32) else mi.UInt32(int(seed) & hashing.U32_MASK)
+            key = hashing.combine(hashing.mix32(mi.UInt32(self._base_seed)), seed_u)
+            dr.make_opaque(key)
+            self._key = key
+            self._s = s
+        else:
+            spp_pp = 1
+            block = self._block_size or auto_block_size(grid.width, grid.height, mitsuba_thread_count(dr))
+            pos = decode_scalar_seed(int(seed), grid, block)
+            lx_i, ly_i, render_seed = pos if pos is not None else (0, 0, 0)
+            lx, ly = ops.u32([lx_i]), ops.u32([ly_i])
+            # the seed value encodes pixel and render seed (see decode_scalar_seed): the key is the
+            # one a wavefront render with that seed uses, so both variants draw the same samples
+            self._key = ops.u32([self.render_key(render_seed)])
+            self._s = ops.u32([0])
+        self._spp_pp = spp_pp
+        self._pixkey = pixel_key(lx + ops.u32(grid.origin_x & hashing.U32_MASK),
+                                 ly + ops.u32(grid.origin_y & hashing.U32_MASK))
+        self._seed_pixels(lx, ly)
+        self._passes = 0
+        self._set_pass_state()
+        self._seeded = True
 
-        def advance(self):
-            # no super().advance(): from Python it dispatches back into this override (nanobind
-            # trampoline), which would advance twice; the base class only resets counters we do not use
-            self._check_seeded()
-            self._passes += 1
-            self._set_pass_state()
+    def _set_pass_state(self):
+        """``_jbase`` and ``_rkey`` from the Python-side pass count (called by seed / advance)."""
+        mi, dr, ops = self.mi, self.dr, self._ops
+        first = self._passes * self._spp_pp
+        rnd, jbase = divmod(first, self._spp)
+        if self._jit:
+            self._jbase = dr.opaque(mi.UInt32, jbase)
+            self._rkey = hashing.combine(self._key, dr.opaque(mi.UInt32, rnd))
+            self._dim = mi.UInt32(0)
+        else:
+            self._jbase = ops.u32([jbase])
+            self._rkey = hashing.combine(self._key, ops.u32([rnd]))
+            self._dim = ops.u32([0])
 
-        def _check_seeded(self):
-            if not self._seeded:
-                raise UnboundSamplerError(f"{self.PLUGIN}: seed() must be called before drawing samples")
+    def advance(self):
+        # not mi.Sampler.advance: from Python it dispatches back into this override (nanobind
+        # trampoline), which would advance twice; the base class only resets counters we do not use
+        self._check_seeded()
+        self._passes += 1
+        self._set_pass_state()
 
-        def _next_dim(self):
-            d = self._dim
-            self._dim = d + 1  # never `+=` (in place: would change `d` too)
-            return d
+    def _check_seeded(self):
+        if not self._seeded:
+            raise UnboundSamplerError(f"{self.PLUGIN}: seed() must be called before drawing samples")
 
-        def _sample_index(self):
-            return self._jbase + self._s
+    def _next_dim(self):
+        d = self._dim
+        self._dim = d + 1  # never `+=` (in place: would change `d` too)
+        return d
 
-        def next_1d(self, active=True):
-            self._check_seeded()
-            v = self._ops.to_float(self._sample_1d())
-            return v if self._jit else float(v[0])
+    def _sample_index(self):
+        return self._jbase + self._s
 
-        def next_2d(self, active=True):
-            self._check_seeded()
-            vx, vy = self._sample_2d()
-            ops = self._ops
-            if self._jit:
-                return mi.Point2f(ops.to_float(vx), ops.to_float(vy))
-            return mi.Point2f(float(ops.to_float(vx)[0]), float(ops.to_float(vy)[0]))
+    def next_1d(self, active=True):
+        self._check_seeded()
+        v = self._ops.to_float(self._sample_1d())
+        return v if self._jit else float(v[0])
 
-        def schedule_state(self):
-            if self._jit and self._seeded:
-                dr.schedule(self._dim, self._rkey, self._jbase, self._s, self._pixkey, *self._extra_state())
+    def next_2d(self, active=True):
+        self._check_seeded()
+        vx, vy = self._sample_2d()
+        ops = self._ops
+        if self._jit:
+            return self.mi.Point2f(ops.to_float(vx), ops.to_float(vy))
+        return self.mi.Point2f(float(ops.to_float(vx)[0]), float(ops.to_float(vy)[0]))
 
-        def _extra_state(self):
-            return ()
+    def schedule_state(self):
+        if self._jit and self._seeded:
+            self.dr.schedule(self._dim, self._rkey, self._jbase, self._s, self._pixkey, *self._extra_state())
 
-        # ---- copies -------------------------------------------------------------------------
-        def _copy(self):
-            # A fresh Properties (Mitsuba may have moved the one the plugin was built from), then
-            # this sampler's attributes: Dr.Jit arrays and tables are never changed in place.
-            other = type(self).__new__(type(self))
-            p = mi.Properties()
-            p["sample_count"] = self._spp
-            p["seed"] = self._base_seed
-            mi.Sampler.__init__(other, p)
-            other.__dict__.update(self.__dict__)
-            other._tables = Tables()  # its own holder: set_sample_count on one must not change the other
-            other._tables.__dict__.update(self._tables.__dict__)
-            return other
+    # ---- copies -----------------------------------------------------------------------------------
+    def _copy(self):
+        # A fresh Properties (Mitsuba may have moved the one the plugin was built from), then
+        # this sampler's attributes: Dr.Jit arrays and tables are never changed in place.
+        mi = self.mi
+        other = type(self).__new__(type(self))
+        p = mi.Properties()
+        p["sample_count"] = self._spp
+        p["seed"] = self._base_seed
+        mi.Sampler.__init__(other, p)
+        other.__dict__.update(self.__dict__)
+        other._tables = Tables()  # its own holder: set_sample_count on one must not change the other
+        other._tables.__dict__.update(self._tables.__dict__)
+        return other
 
-        def clone(self):
-            """A copy with the same state: it draws the same numbers as this sampler."""
-            return self._copy()
+    def clone(self):
+        """A copy with the same state: it draws the same numbers as this sampler."""
+        return self._copy()
 
-        def fork(self):
-            """A copy with the same parameters and binding (Mitsuba re-seeds it before use)."""
-            return self._copy()
+    def fork(self):
+        """A copy with the same parameters and binding (Mitsuba re-seeds it before use)."""
+        return self._copy()
 
-        def to_string(self):
-            g = self._grid
-            bound = f"{g.width}x{g.height}+{g.origin_x}+{g.origin_y}" if g else "unbound"
-            return f"{type(self).__name__}[sample_count={self._spp}, seed={self._base_seed}, film={bound}]"
+    def to_string(self):
+        g = self._grid
+        bound = f"{g.width}x{g.height}+{g.origin_x}+{g.origin_y}" if g else "unbound"
+        return f"{type(self).__name__}[sample_count={self._spp}, seed={self._base_seed}, film={bound}]"
 
-        def __repr__(self):
-            return self.to_string()
+    def __repr__(self):
+        return self.to_string()
 
-    return ScreenSpaceSampler
+
+# ---- one mi.Sampler subclass per variant ---------------------------------------------------------------
+
+_CLASSES: dict[tuple[str, type], type] = {}
+
+
+def variant_class(plugin: type) -> type:
+    """``plugin`` (a :class:`ScreenSampler` subclass) as a ``mi.Sampler`` subclass of the active variant.
+
+    Built once per (variant, plugin) and cached: a ``mi.Sampler`` subclass whose namespace is that of
+    ``plugin`` and its bases (a subclass's attributes override its bases'), plus ``mi``, ``dr`` and
+    ``_jit`` for the variant.
+    """
+    import drjit as dr
+    import mitsuba as mi
+    key = (mi.variant(), plugin)
+    if key not in _CLASSES:
+        ns = {}
+        for klass in reversed(plugin.__mro__[:-1]):  # object last: not copied
+            ns.update({k: v for k, v in vars(klass).items() if k not in ("__dict__", "__weakref__")})
+        ns.update(mi=mi, dr=dr, _jit=bool(dr.is_jit_v(mi.Float)), __doc__=plugin.__doc__,
+                  __module__=plugin.__module__, __qualname__=plugin.__qualname__)
+        _CLASSES[key] = type(plugin.__name__, (mi.Sampler,), ns)
+    return _CLASSES[key]

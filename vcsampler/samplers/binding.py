@@ -26,6 +26,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
+from .hashing import morton_decode2
+
 #: Mitsuba's MI_BLOCK_SIZE
 DEFAULT_BLOCK_SIZE = 32
 
@@ -135,17 +137,6 @@ def spiral_blocks(width: int, height: int, block_size: int) -> tuple[tuple[int, 
     return tuple(out)
 
 
-def morton_decode2(i: int) -> tuple[int, int]:
-    """``(x, y)`` of Morton (Z-order) index ``i``: x from the even bits, y from the odd bits."""
-    x = y = 0
-    bit = 0
-    while i >> (2 * bit):
-        x |= ((i >> (2 * bit)) & 1) << bit
-        y |= ((i >> (2 * bit + 1)) & 1) << bit
-        bit += 1
-    return x, y
-
-
 def decode_scalar_seed(v: int, grid: FilmGrid, block_size: int) -> tuple[int, int, int] | None:
     """Grid pixel ``(x, y)`` and render seed ``S`` of a per-pixel seed value of a scalar render.
 
@@ -171,7 +162,7 @@ def decode_scalar_seed(v: int, grid: FilmGrid, block_size: int) -> tuple[int, in
             f"screen-space samplers support single-pass scalar renders with render seed 0 only (change "
             f"the sampler's 'seed' property instead, or set the integrator's block_size)")
     bx, by = blocks[block_id]
-    mx, my = morton_decode2(i)
+    mx, my = morton_decode2(i)  # i < block_size**2 <= 2**32
     x, y = bx * block_size + mx, by * block_size + my
     if x >= grid.width or y >= grid.height:
         return None

@@ -1,8 +1,9 @@
-"""32-bit integer hashing for the samplers, written once for numpy and Dr.Jit.
+"""32-bit integer arithmetic for the samplers, written once for numpy and Dr.Jit: hashes, Morton codes.
 
-Every function here uses only ``^``, ``>>``, ``<<``, ``+`` and ``*`` on unsigned 32-bit integers, which
-wrap modulo 2**32 both for Dr.Jit ``UInt32`` arrays and for numpy ``uint32`` arrays, so the same code
-runs inside a Mitsuba kernel, in the scalar variants (1-element numpy arrays) and in numpy tests.
+Every function here (but the ``*_int`` ones, for keys computed once in Python) uses only ``^``,
+``&``, ``|``, ``>>``, ``<<``, ``+`` and ``*`` on unsigned 32-bit integers, which wrap modulo 2**32
+both for Dr.Jit ``UInt32`` arrays and for numpy ``uint32`` arrays, so the same code runs inside a
+Mitsuba kernel, in the scalar variants (1-element numpy arrays) and in numpy tests.
 
 :func:`mix32` is Chris Wellons' ``lowbias32`` finaliser (two xor-shift-multiply rounds found by his
 "hash prospector"; bias 0.17 against 0.21 for MurmurHash3's ``fmix32``).  It is a bijection of the
@@ -94,3 +95,35 @@ def permute_pow2(i, n: int, p):
     i = i & w
     i = i ^ (i >> 5)
     return (i + p) & w
+
+
+# ---- Morton (Z-order) codes -----------------------------------------------------------------------
+
+def part1by1(x):
+    """Spread the low 16 bits of ``x`` to the even bit positions."""
+    x = x & 0x0000FFFF
+    x = (x | (x << 8)) & 0x00FF00FF
+    x = (x | (x << 4)) & 0x0F0F0F0F
+    x = (x | (x << 2)) & 0x33333333
+    x = (x | (x << 1)) & 0x55555555
+    return x
+
+
+def compact1by1(x):
+    """Gather the even bits of ``x`` into its low 16 bits (the inverse of :func:`part1by1`)."""
+    x = x & 0x55555555
+    x = (x | (x >> 1)) & 0x33333333
+    x = (x | (x >> 2)) & 0x0F0F0F0F
+    x = (x | (x >> 4)) & 0x00FF00FF
+    x = (x | (x >> 8)) & 0x0000FFFF
+    return x
+
+
+def morton2(x, y):
+    """Morton (Z-order) code of ``(x, y)``: x in the even bits, y in the odd bits (16 bits each)."""
+    return part1by1(x) | (part1by1(y) << 1)
+
+
+def morton_decode2(m):
+    """``(x, y)`` of the Morton code ``m`` (the inverse of :func:`morton2`)."""
+    return compact1by1(m), compact1by1(m >> 1)

@@ -7,15 +7,13 @@ returns the top 24 bits as a float32.
 Base sets (``n`` = samples per pixel):
 
 * :func:`lattice_1d` -- ``k / n``: after any rotation exactly one point in each of the ``n`` strata
-  ``[i/n, (i+1)/n)`` (1D dimensions of every pattern).
-* :func:`sobol_02` -- the first ``n`` points of the (0,2)-sequence ``(van der Corput(k), Sobol_2(k))``
-  (Sobol 1967; the first two dimensions of pbrt-v4's ``SobolSampler``): for ``n = 2**m`` a (0,m,2)-net,
-  one point in every elementary interval of area ``1/n``.
-* :func:`mask_positions` -- the cells of ranks ``0..n-1`` of a void-and-cluster mask, at cell centres:
-  the paper's progressive Poisson-disk-like point set (Eq. 5 with T = n, the stacking property of
-  Section 3.2).
+  ``[i/n, (i+1)/n)`` (1D dimensions).
+* :func:`rank1_lattice` -- the Korobov rank-1 lattice with the largest minimum distance and its
+  reduced basis (``vcsampler`` pattern ``lattice``).
 * :func:`best_candidate_sets` -- progressive Mitchell best-candidate point sets
-  (:func:`vcsampler.pointsets.best_candidate`), cached on disk.
+  (:func:`vcsampler.points.best_candidate`, cached on disk), for the ``bestcandidate`` plugin.
+
+The (0,2)-sequence of pattern ``net`` is :func:`vcsampler.points.sobol.sobol_02`.
 """
 from __future__ import annotations
 
@@ -23,6 +21,8 @@ import math
 from functools import lru_cache
 
 import numpy as np
+
+from ..points.bestcandidate import cached_best_candidate
 
 TWO32 = 4294967296.0
 
@@ -39,92 +39,27 @@ def lattice_1d(n: int) -> np.ndarray:
     return ((k << np.uint64(32)) // np.uint64(n)).astype(np.uint32)
 
 
-def van_der_corput(k) -> np.ndarray:
-    """Radical inverse in base 2 of ``k`` (32-bit reversal) as fixed point."""
-    k = np.asarray(k, dtype=np.uint64)
-    out = np.zeros(k.shape, dtype=np.uint64)
-    for bit in range(32):
-        out |= ((k >> np.uint64(bit)) & np.uint64(1)) << np.uint64(31 - bit)
-    return out.astype(np.uint32)
-
-
-def sobol_2(k) -> np.ndarray:
-    """Second dimension of the Sobol sequence (generator matrix: Pascal's triangle mod 2) as fixed point."""
-    k = np.asarray(k, dtype=np.uint64)
-    out = np.zeros(k.shape, dtype=np.uint64)
-    v = np.uint64(1 << 31)
-    for bit in range(32):
-        out ^= np.where((k >> np.uint64(bit)) & np.uint64(1), v, np.uint64(0))
-        v = v ^ (v >> np.uint64(1))
-    return out.astype(np.uint32)
-
-
-def sobol_02(n: int) -> np.ndarray:
-    """``(n, 2)`` uint32: the first ``n`` points of the (0,2)-sequence (van der Corput, Sobol_2)."""
-    k = np.arange(n)
-    return np.stack([van_der_corput(k), sobol_2(k)], axis=1)
-
-
-def mask_positions(ranks: np.ndarray, n: int) -> np.ndarray:
-    """``(n, 2)`` uint32: centres ``((x + 0.5) / N, (y + 0.5) / M)`` of the cells of ranks ``0..n-1``, by rank."""
-    ranks = np.asarray(ranks)
-    m, w = ranks.shape
-    if not 1 <= n <= ranks.size:
-        raise ValueError(f"pattern 'mask' needs sample_count <= the mask's {ranks.size} cells, got {n}")
-    order = np.argsort(ranks.ravel(), kind="stable")[:n]
-    y, x = np.divmod(order, w)
-    return np.stack([to_fixed((x + 0.5) / w), to_fixed((y + 0.5) / m)], axis=1)
-
-
 # ---- best candidate ------------------------------------------------------------------------------
-
-def _best_candidate(n: int, seed: int) -> np.ndarray:
-    """``(n, 2)`` progressive best-candidate points from :func:`vcsampler.pointsets.best_candidate`."""
-    from ..pointsets import best_candidate
-    return np.asarray(best_candidate(n, seed=seed), dtype=np.float64)
-
-
-#: bump when the table layout or generator call changes (invalidates cached tables)
-BC_TABLE_VERSION = 1
-
 
 def best_candidate_sets(n: int, sets: int, seed: int = 0) -> np.ndarray:
     """``(sets, n, 2)`` uint32: ``sets`` progressive best-candidate sets of ``n`` points (seeds ``seed + t``).
 
-    Cached as ``.npy`` under ``vcsampler.mask.cache_dir() / "bestcandidate"`` (written atomically; a
-    bad entry is regenerated).
+    The sets come from :func:`vcsampler.points.cached_best_candidate` (on disk, shared with the paper
+    reproduction) and are kept in memory per ``(n, sets, seed)``.
     """
     return _best_candidate_sets_cached(int(n), int(sets), int(seed)).copy()
 
 
 @lru_cache(maxsize=16)
 def _best_candidate_sets_cached(n: int, sets: int, seed: int) -> np.ndarray:
-    from ..mask import _atomic_write, cache_dir
-    path = cache_dir() / "bestcandidate" / f"bc{BC_TABLE_VERSION}_n{n}_sets{sets}_seed{seed}.npy"
-    if path.exists():
-        try:
-            table = np.load(path, allow_pickle=False)
-            if table.shape == (sets, n, 2) and table.dtype == np.uint32:
-                table.setflags(write=False)
-                return table
-        except Exception:
-            pass
-    table = np.stack([to_fixed(_best_candidate(n, seed + t)) for t in range(sets)])
-
-    def write(tmp):
-        with open(tmp, "wb") as f:
-            np.save(f, table)
-    try:
-        _atomic_write(path, write)
-    except OSError:  # a read-only cache is not an error
-        pass
+    table = np.stack([to_fixed(cached_best_candidate(n, seed + t)) for t in range(sets)])
     table.setflags(write=False)
     return table
 
 
 # ---- rank-1 lattice -----------------------------------------------------------------------------
 
-def _min_dist2(n: int, g: int) -> int:
+def min_distance2(n: int, g: int) -> int:
     """Squared minimum distance (in units of 1/n) of the rank-1 lattice {(k, k g mod n)} on the n-torus."""
     k = np.arange(1, n, dtype=np.int64)
     dx = np.minimum(k, n - k)
@@ -149,7 +84,7 @@ def korobov_generator(n: int) -> int:
     for g in cands:
         if math.gcd(g, n) != 1:  # both 1D projections stay perfectly stratified (n distinct values)
             continue
-        d = _min_dist2(n, g)
+        d = min_distance2(n, g)
         if d > best:
             best, best_g = d, g
     return best_g

@@ -1,5 +1,44 @@
 """The ``vcsampler`` Mitsuba sampler: stratified per-pixel sets, rotated by a tiled void-and-cluster mask.
 
+.. pluginparameters::
+
+ * - name
+   - type
+   - default
+   - meaning
+ * - ``sample_count``
+   - int >= 1
+   - 4
+   - samples per pixel (any count; ``net`` needs a power of two)
+ * - ``seed``
+   - int >= 0
+   - 0
+   - sampler seed, combined with the render seed
+ * - ``pattern``
+   - ``lattice`` | ``net``
+   - ``lattice``
+   - per-pixel base set of the 2D dimensions (:class:`Pattern`, design below)
+ * - ``mask``
+   - string
+   - --
+   - rank-mask file (``.npy`` / ``.exr`` from ``vcsampler mask``), relative to the scene file
+ * - ``mask_size``
+   - int in [2, 4096]
+   - 128
+   - side of the generated (disk-cached) mask when ``mask`` is not given
+ * - ``sigma``
+   - float > 0
+   - 1.5
+   - void-and-cluster filter width of the generated mask
+ * - ``mask_seed``
+   - int >= 0
+   - 0
+   - seed of the generated mask
+ * - ``film_width``, ``film_height``, ``film_offset_x``, ``film_offset_y``, ``block_size``
+   - int
+   - set by ``vcsampler.bind``
+   - the film binding (:mod:`vcsampler.samplers.binding`)
+
 Design
 ------
 Let the mask have ``M x N`` cells with ranks ``r[y, x]`` in ``0..MN-1`` (Ulichney 1993; the paper's
@@ -21,7 +60,7 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
   the pixel's error is a smooth, 1-periodic function of ``u`` (shifting by ``1/n`` maps the lattice
   onto itself): blue-noise error at every sample count, not only at 1 spp (a full rotation
   ``k/n + u`` would make the error ``1/n``-periodic in ``u`` and fold the mask's spectrum).
-* 2D dimensions -- the ``pattern`` property:
+* 2D dimensions -- the ``pattern`` property (:class:`Pattern`):
 
   - ``lattice`` (default): the Korobov rank-1 lattice ``(k/n, {k g/n})`` with the best minimum distance
     (``g`` coprime to ``n``, so both projections are stratified like the 1D case), shifted by
@@ -34,15 +73,10 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
     plus a part smooth in ``u`` (blue).  (A digital shift shared by all pixels kept the error bluer on
     smooth integrands, but gave every pixel the same net error: a screen-wide offset per render,
     3.9e-2 RMS at 4 spp on the test integrand.)  On the harness's scenes ``net`` has the lowest blurred
-    MSE at 4-16 spp; ``lattice`` the lowest MSE overall, hence the default;
-  - ``sobol``: the same first ``n`` points of the (0,2)-sequence (for any ``n``), rotated by
-    ``(u_x, u_y)`` over the whole torus;
-  - ``mask``: the cells of ranks ``0..n-1`` of the mask (Eq. 5 with ``T = n``) -- the paper's
-    progressive Poisson-disk-like point set from the stacking property (Section 3.2) -- rotated by
-    ``(u_x, u_y)``;
-  - ``bestcandidate``: a progressive Mitchell best-candidate set (Mitchell 1991), rotated likewise.
+    MSE at 4-16 spp; ``lattice`` the lowest MSE overall, hence the default.
 
-  The last three are blue noise at 1 spp only (measured: the full rotation folds the spectrum).
+  (Base sets rotated over the whole torus -- the (0,2)-sequence, the mask's own lowest ranks, a
+  best-candidate set -- were retired: blue noise at 1 spp only, see docs/samplers.md.)
 * ``perm_d`` -- a pseudo-random permutation of ``0..n-1`` per dimension and round (Kensler 2013;
   its hash directly for power-of-two ``n``, ``mi.permute_kensler`` otherwise), so that the pairing of
   the strata of different dimensions is random (padding, Kollig and Keller 2002); ``c_d`` -- a
@@ -53,71 +87,66 @@ Everything is 32-bit fixed point: base points and rotations are ``uint32`` fract
 the rotation is a wrapping add (``u / n``: a shift right by ``log2 n``), and the result's top 24 bits
 become the float32 sample.  Hashes are Wellons' lowbias32 (:mod:`vcsampler.samplers.hashing`), not TEA
 with 4 rounds.
-
-Properties
-----------
-``sample_count`` (int, 4), ``seed`` (int, 0), ``mask`` (path of a ``.npy``/``.exr`` mask from
-``vcsampler mask``) or ``mask_size`` (int, 128), ``sigma`` (float, 1.5) and ``mask_seed`` (int, 0) for
-a generated (cached) mask, ``pattern`` (``lattice`` | ``net`` | ``sobol`` | ``mask`` | ``bestcandidate``), and the binding
-``film_width``/``film_height``/``film_offset_x``/``film_offset_y``/``block_size``
-(:mod:`vcsampler.samplers.binding`).
 """
 from __future__ import annotations
 
+import enum
+from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 
+from ..masks import RankMask, cached_mask, check_sigma, load_mask
+from ..points.sobol import sobol_02
+from ..validation import check_seed
 from . import hashing, patterns
-from .base import per_variant, screen_sampler_class
+from .base import PropertyReader, ScreenParameters, ScreenSampler, pixel_key
 
-PATTERNS = ("lattice", "net", "sobol", "mask", "bestcandidate")
-DEFAULT_PATTERN = "lattice"
 DEFAULT_MASK_SIZE = 128
-#: seed of the best-candidate base set of pattern "bestcandidate"
-BC_PATTERN_SEED = 0
 
 
-# ---- tables (numpy) ---------------------------------------------------------------------------
+class Pattern(str, enum.Enum):
+    """The per-pixel base set of the 2D dimensions (property ``pattern``)."""
 
-def rotation_table(ranks: np.ndarray) -> np.ndarray:
-    """``floor(rank * 2**32 / (M N))`` per cell, row-major: the start of each rank's level in fixed point."""
-    r = np.asarray(ranks, dtype=np.uint64).ravel()
-    return ((r << np.uint64(32)) // np.uint64(r.size)).astype(np.uint32)
+    LATTICE = "lattice"   # Korobov rank-1 lattice, shifted inside one lattice cell (any sample count)
+    NET = "net"           # (0,m,2)-net of the first 2^m Sobol' points, strata digitally shifted per pixel
+
+    def __str__(self):
+        return self.value
+
+    __format__ = str.__format__
+
+    @classmethod
+    def parse(cls, value) -> Pattern:
+        """The pattern named ``value``; ValueError for an unknown or retired name."""
+        try:
+            return cls(value)
+        except ValueError:
+            pass
+        names = ", ".join(repr(p.value) for p in cls)
+        if value in RETIRED_PATTERNS:
+            raise ValueError(f"vcsampler: pattern {value!r} was retired (it lost to 'lattice' and 'net' on "
+                             f"every measure, see docs/samplers.md); property 'pattern' must be one of {names}")
+        raise ValueError(f"vcsampler: property 'pattern' must be one of {names}, got {value!r}")
 
 
-def base_2d(pattern: str, n: int, ranks: np.ndarray) -> np.ndarray:
-    """``(n, 2)`` uint32 base set of a 2D dimension for ``pattern``."""
-    if pattern == "lattice":
-        return patterns.rank1_lattice(n)[0]
-    if pattern in ("sobol", "net"):
-        if pattern == "net" and n & (n - 1):
-            raise ValueError(f"vcsampler: pattern 'net' needs a power-of-two sample_count, got {n} "
-                             f"(use pattern 'lattice' or 'sobol')")
-        return patterns.sobol_02(n)
-    if pattern == "mask":
-        return patterns.mask_positions(ranks, n)
-    if pattern == "bestcandidate":
-        return patterns.best_candidate_sets(n, 1, BC_PATTERN_SEED)[0]
-    raise ValueError(f"pattern must be one of {', '.join(PATTERNS)}; got {pattern!r}")
+#: base sets of earlier versions, rotated over the whole torus: blue noise at 1 spp only (docs/samplers.md)
+RETIRED_PATTERNS = ("sobol", "mask", "bestcandidate")
+DEFAULT_PATTERN = Pattern.LATTICE
+#: the pattern names, default first
+PATTERNS = tuple(p.value for p in Pattern)
 
 
-def check_pattern(pattern) -> str:
-    if pattern not in PATTERNS:
-        raise ValueError(f"vcsampler: property 'pattern' must be one of {', '.join(repr(p) for p in PATTERNS)}, "
-                         f"got {pattern!r}")
-    return pattern
-
+# ---- properties ----------------------------------------------------------------------------------
 
 @lru_cache(maxsize=8)
 def _generated_mask(size: int, sigma: float, seed: int):
-    from ..mask import cached_mask
     return cached_mask(size, sigma, seed)
 
 
-def resolve_mask(path=None, size=DEFAULT_MASK_SIZE, sigma=1.5, seed=0):
-    """The :class:`~vcsampler.mask.RankMask` from a file, or generated (disk-cached) from its parameters."""
-    from ..mask import check_seed, check_sigma, load_mask
+def resolve_mask(path=None, size=DEFAULT_MASK_SIZE, sigma=1.5, seed=0) -> RankMask:
+    """The :class:`~vcsampler.masks.RankMask` from a file, or generated (disk-cached) from its parameters."""
     if path:
         return load_mask(path)
     if isinstance(size, bool) or not isinstance(size, int) or not 2 <= size <= 4096:
@@ -125,7 +154,22 @@ def resolve_mask(path=None, size=DEFAULT_MASK_SIZE, sigma=1.5, seed=0):
     return _generated_mask(size, check_sigma(sigma), check_seed(seed))
 
 
+@dataclass(frozen=True)
+class Parameters:
+    """Every property of a ``vcsampler`` plugin, read and checked (:meth:`VCSampler.read_parameters`)."""
+
+    screen: ScreenParameters
+    pattern: Pattern
+    mask: RankMask
+
+
 # ---- the arithmetic (numpy or Dr.Jit through `ops`) -----------------------------------------------
+
+def rotation_table(ranks: np.ndarray) -> np.ndarray:
+    """``floor(rank * 2**32 / (M N))`` per cell, row-major: the start of each rank's level in fixed point."""
+    r = np.asarray(ranks, dtype=np.uint64).ravel()
+    return ((r << np.uint64(32)) // np.uint64(r.size)).astype(np.uint32)
+
 
 class MaskRotation:
     """``u_d(x, y)`` in fixed point: a shifted, jittered lookup of the rotation table."""
@@ -201,114 +245,148 @@ def _stratum_index(ops, key, j, n: int):
     return ops.select(k >= n, k - n, k)
 
 
-def value_1d(ops, rotation: MaskRotation, lattice, n: int, rkey, dim, j, mx, my, pixkey):
-    """Fixed-point value of sample ``j`` in 1D dimension ``dim``: ``(k' + u) / n`` (``lattice``: ops
-    table of ``k / n``).  The rotation ``u / n`` stays inside the stratum, so the pixel's error is a
-    smooth 1-periodic function of the mask value ``u`` -- blue noise at any sample count."""
-    key = dimension_key(rkey, dim)
-    u = rotation(key, hashing.SALT_A, mx, my, pixkey)
-    if n == 1:
-        return u
-    return ops.gather(lattice, _stratum_index(ops, hashing.combine(key, pixkey), j, n)) + _scale_down(u, n)
+class Lanes(NamedTuple):
+    """Per-lane inputs of a sample value: Dr.Jit ``UInt32`` arrays (numpy ``uint32`` in scalar variants)."""
+
+    rkey: object    # round key: hash of (seed property, render seed, round)
+    index: object   # index of the lane's sample in its pixel
+    mx: object      # pixel column modulo the mask's columns
+    my: object      # pixel row modulo the mask's rows
+    pixkey: object  # hash of the absolute pixel coordinates
 
 
-def value_2d(ops, rotation: MaskRotation, base, n: int, rkey, dim, j, mx, my, pixkey, basis=None):
-    """Fixed-point ``(x, y)`` of sample ``j`` in 2D dimension ``dim`` (``base``: ops table, interleaved x, y).
+class Values:
+    """The sample values of one configuration: mask rotation, pattern and sample count ``n``.
 
-    ``basis`` (pattern ``lattice``): integer reduced basis ``B1, B2`` of the rank-1 lattice; the
-    rotation is ``(u_x B1 + u_y B2) / n``, a shift within one lattice cell (1-periodic in the mask
-    values, as in 1D).  Otherwise the rotation is ``(u_x, u_y)`` over the whole torus.
+    A plain object holding constant tables (not loop state).  ``value_1d`` / ``value_2d`` return the
+    fixed-point value(s) of dimension ``dim`` for :class:`Lanes`.
     """
-    key = dimension_key(rkey, dim)
-    ux = rotation(key, hashing.SALT_A, mx, my, pixkey)
-    uy = rotation(key, hashing.SALT_B, mx, my, pixkey)
-    if n == 1:
-        return base[0] + ux, base[1] + uy
-    if basis == "net":
-        # (0,m,2)-net, n = 2**m: strata digitally shifted by r (uniform, per dimension and pixel), the mask
-        # value as the offset inside the finest stratum -- every point stays in its elementary intervals
-        m = n.bit_length() - 1
-        k = ops.permute(j, n, hashing.mix32(hashing.combine(key, pixkey) ^ hashing.SALT_C))
-        r = hashing.mix32(hashing.combine(key, pixkey) ^ hashing.SALT_D)
-        rx = (r & (n - 1)) << (32 - m)
-        ry = (hashing.mix32(r ^ hashing.SALT_E) & (n - 1)) << (32 - m)
-        return ((ops.gather(base, 2 * k) ^ rx) + (ux >> m),
-                (ops.gather(base, 2 * k + 1) ^ ry) + (uy >> m))
-    if basis is None:
-        k = ops.permute(j, n, hashing.mix32(hashing.combine(key, pixkey) ^ hashing.SALT_C))
-        return ops.gather(base, 2 * k) + ux, ops.gather(base, 2 * k + 1) + uy
-    k = _stratum_index(ops, hashing.combine(key, pixkey), j, n)
-    (b1x, b1y), (b2x, b2y) = ((c & hashing.U32_MASK for c in b) for b in basis)
-    sx, sy = _scale_down(ux, n), _scale_down(uy, n)
-    return (ops.gather(base, 2 * k) + (sx * b1x + sy * b2x),
-            ops.gather(base, 2 * k + 1) + (sx * b1y + sy * b2y))
+
+    def __init__(self, ops, rotation: MaskRotation, n: int, pattern: Pattern):
+        self.ops, self.rotation, self.n, self.pattern = ops, rotation, n, pattern
+        self.lattice = ops.table(patterns.lattice_1d(n))
+        if pattern is Pattern.NET:
+            if n & (n - 1):
+                raise ValueError(f"vcsampler: pattern 'net' needs a power-of-two sample_count, got {n} "
+                                 f"(use pattern 'lattice')")
+            base, self.basis = sobol_02(n), None
+        else:
+            base, self.basis = patterns.rank1_lattice(n)
+        self.base = ops.table(base) if n > 1 else (int(base[0, 0]), int(base[0, 1]))
+
+    def value_1d(self, lanes: Lanes, dim):
+        """``(k' + u) / n`` with ``k'`` the permuted stratum of the sample: the rotation ``u / n`` stays
+        inside the stratum, so the pixel's error is a smooth 1-periodic function of the mask value ``u``
+        -- blue noise at any sample count."""
+        ops, n = self.ops, self.n
+        key = dimension_key(lanes.rkey, dim)
+        u = self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey)
+        if n == 1:
+            return u
+        k = _stratum_index(ops, hashing.combine(key, lanes.pixkey), lanes.index, n)
+        return ops.gather(self.lattice, k) + _scale_down(u, n)
+
+    def value_2d(self, lanes: Lanes, dim):
+        """Fixed-point ``(x, y)``: the pattern's base point of the sample, moved by the mask values.
+
+        ``lattice``: rotation ``(u_x B1 + u_y B2) / n`` with the lattice's reduced basis ``B1, B2``, a
+        shift within one lattice cell (1-periodic in the mask values, as in 1D).  ``net``: the strata
+        digitally shifted by a hash of (dimension, pixel), ``(u_x, u_y) / n`` as the offset inside the
+        finest stratum.
+        """
+        ops, n, base = self.ops, self.n, self.base
+        key = dimension_key(lanes.rkey, dim)
+        ux = self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey)
+        uy = self.rotation(key, hashing.SALT_B, lanes.mx, lanes.my, lanes.pixkey)
+        if n == 1:
+            return base[0] + ux, base[1] + uy
+        pkey = hashing.combine(key, lanes.pixkey)
+        if self.pattern is Pattern.NET:
+            # (0,m,2)-net, n = 2**m: strata digitally shifted by r (uniform, per dimension and pixel), the
+            # mask value as the offset inside the finest stratum -- every point stays in its elementary
+            # intervals
+            m = n.bit_length() - 1
+            k = ops.permute(lanes.index, n, hashing.mix32(pkey ^ hashing.SALT_C))
+            r = hashing.mix32(pkey ^ hashing.SALT_D)
+            rx = (r & (n - 1)) << (32 - m)
+            ry = (hashing.mix32(r ^ hashing.SALT_E) & (n - 1)) << (32 - m)
+            return ((ops.gather(base, 2 * k) ^ rx) + (ux >> m),
+                    (ops.gather(base, 2 * k + 1) ^ ry) + (uy >> m))
+        k = _stratum_index(ops, pkey, lanes.index, n)
+        (b1x, b1y), (b2x, b2y) = ((c & hashing.U32_MASK for c in b) for b in self.basis)
+        sx, sy = _scale_down(ux, n), _scale_down(uy, n)
+        return (ops.gather(base, 2 * k) + (sx * b1x + sy * b2x),
+                ops.gather(base, 2 * k + 1) + (sx * b1y + sy * b2y))
 
 
 # ---- the plugin ------------------------------------------------------------------------------------
 
-@per_variant("vcsampler")
-def vcsampler_class(mi, dr):
-    Base = screen_sampler_class(mi, dr)
+class VCSampler(ScreenSampler):
+    """Mitsuba sampler ``vcsampler``: parameters and design in :mod:`vcsampler.samplers.vcsampler`."""
 
-    class VCSampler(Base):
-        """Mitsuba sampler ``vcsampler`` (see the module docstring)."""
-        PLUGIN = "vcsampler"
+    PLUGIN = "vcsampler"
 
-        def _configure(self, props):
-            self.pattern = check_pattern(props.get("pattern", DEFAULT_PATTERN) if "pattern" in props
-                                         else DEFAULT_PATTERN)
-            path = props.get("mask") if "mask" in props else None
-            if path:  # relative to the scene file, like Mitsuba's own file properties
-                resolver = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
-                path = str(resolver.resolve(str(path)))
-            size = props.get("mask_size") if "mask_size" in props else DEFAULT_MASK_SIZE
-            if isinstance(size, float) and size.is_integer():
-                size = int(size)
-            sigma = props.get("sigma") if "sigma" in props else 1.5
-            mseed = props.get("mask_seed") if "mask_seed" in props else 0
-            self.mask = resolve_mask(path, size, sigma, mseed)
-            rows, cols = self.mask.shape
-            self._rotation = MaskRotation(self._ops, rotation_table(self.mask.ranks), rows, cols)
-            self._on_sample_count()
+    @classmethod
+    def read_parameters(cls, props: PropertyReader) -> Parameters:
+        screen = ScreenParameters.read(props)
+        pattern = Pattern.parse(props.get("pattern", DEFAULT_PATTERN.value))
+        path = props.get("mask")
+        if path:  # relative to the scene file, like Mitsuba's own file properties
+            mi = cls.mi
+            resolver = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
+            path = str(resolver.resolve(str(path)))
+        size = props.get("mask_size", DEFAULT_MASK_SIZE)
+        if isinstance(size, float) and size.is_integer():
+            size = int(size)
+        mask = resolve_mask(path, size, props.get("sigma", 1.5), props.get("mask_seed", 0))
+        return Parameters(screen, pattern, mask)
 
-        def _on_sample_count(self):
-            n = self._spp
-            ops = self._ops
-            self._tables.lattice = ops.table(patterns.lattice_1d(n))
-            b = base_2d(self.pattern, n, self.mask.ranks)
-            self._tables.base = ops.table(b) if n > 1 else (int(b[0, 0]), int(b[0, 1]))
-            self._tables.basis = (patterns.rank1_lattice(n)[1] if self.pattern == "lattice"
-                                  else "net" if self.pattern == "net" else None)
+    def _configure(self, params: Parameters) -> None:
+        ScreenSampler._configure(self, params.screen)
+        self.pattern = params.pattern
+        self.mask = params.mask
+        rows, cols = self.mask.shape
+        self._rotation = MaskRotation(self._ops, rotation_table(self.mask.ranks), rows, cols)
+        self._on_sample_count()
 
-        @property
-        def _base(self):
-            return self._tables.base
+    def _on_sample_count(self):
+        self._tables.values = Values(self._ops, self._rotation, self._spp, self.pattern)
 
-        @property
-        def _basis(self):
-            return self._tables.basis
+    def _seed_pixels(self, lx, ly):
+        rows, cols = self.mask.shape
+        g = self._grid
+        self._mx = (lx + (g.origin_x % cols)) % cols
+        self._my = (ly + (g.origin_y % rows)) % rows
 
-        def _seed_pixels(self, lx, ly):
-            rows, cols = self.mask.shape
-            g = self._grid
-            self._mx = (lx + (g.origin_x % cols)) % cols
-            self._my = (ly + (g.origin_y % rows)) % rows
+    def _extra_state(self):
+        return (self._mx, self._my)
 
-        def _extra_state(self):
-            return (self._mx, self._my)
+    def _lanes(self) -> Lanes:
+        return Lanes(self._rkey, self._sample_index(), self._mx, self._my, self._pixkey)
 
-        def _sample_1d(self):
-            d = self._next_dim()
-            return value_1d(self._ops, self._rotation, self._tables.lattice, self._spp, self._rkey, d,
-                            self._sample_index(), self._mx, self._my, self._pixkey)
+    def _sample_1d(self):
+        return self._tables.values.value_1d(self._lanes(), self._next_dim())
 
-        def _sample_2d(self):
-            d = self._next_dim()
-            return value_2d(self._ops, self._rotation, self._tables.base, self._spp, self._rkey, d,
-                            self._sample_index(), self._mx, self._my, self._pixkey, self._tables.basis)
+    def _sample_2d(self):
+        return self._tables.values.value_2d(self._lanes(), self._next_dim())
 
-        def to_string(self):
-            return (Base.to_string(self)[:-1] + f", pattern={self.pattern!r}, mask={self.mask.shape[0]}x"
-                    f"{self.mask.shape[1]} sigma={self.mask.sigma}]")
+    def values_2d(self, x, y, index, dimension: int = 0, render_seed: int = 0):
+        """What ``next_2d`` returns in 2D dimension ``dimension`` for sample ``index`` of film pixels
+        ``(x, y)`` (absolute film coordinates; integer arrays of one shape) in round 0 of a render with
+        seed ``render_seed``: ``(x values, y values)`` as float64 numpy arrays.
 
-    return VCSampler
+        Computed from the pixel coordinates, independently of how a wavefront maps lanes to pixels
+        (the tests check Mitsuba's lane layout against it).
+        """
+        ops = self._ops
+        x, y, index = np.broadcast_arrays(*(np.asarray(a, dtype=np.int64) for a in (x, y, index)))
+        rows, cols = self.mask.shape
+        u = lambda a: ops.u32(hashing.u32(a.ravel()))  # noqa: E731
+        rkey = ops.u32([hashing.combine_int(self.render_key(render_seed), 0)])
+        lanes = Lanes(rkey, u(index), u(x % cols), u(y % rows), pixel_key(u(x), u(y)))
+        vx, vy = self._tables.values.value_2d(lanes, ops.u32([dimension]))
+        return tuple(np.asarray(ops.to_float(v), dtype=np.float64).reshape(x.shape) for v in (vx, vy))
+
+    def to_string(self):
+        return (ScreenSampler.to_string(self)[:-1] + f", pattern={self.pattern.value!r}, "
+                f"mask={self.mask.shape[0]}x{self.mask.shape[1]} sigma={self.mask.sigma}]")

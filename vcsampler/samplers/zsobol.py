@@ -1,5 +1,26 @@
 """The ``zsobol`` Mitsuba sampler: Morton-ordered, Owen-scrambled Sobol (Ahmed and Wonka 2020).
 
+.. pluginparameters::
+
+ * - name
+   - type
+   - default
+   - meaning
+ * - ``sample_count``
+   - int >= 1
+   - 4
+   - samples per pixel, rounded up to a power of two (as in pbrt-v4)
+ * - ``seed``
+   - int >= 0
+   - 0
+   - sampler seed, combined with the render seed
+ * - ``film_width``, ``film_height``, ``film_offset_x``, ``film_offset_y``, ``block_size``
+   - int
+   - set by ``vcsampler.bind``
+   - the film binding (:mod:`vcsampler.samplers.binding`)
+
+Design
+------
 A port of the algorithm of pbrt-v4's ``ZSobolSampler`` (the default sampler of pbrt-v4; Pharr, Jakob
 and Humphreys 2023, Section 8.7.7), written from the paper "Screen-Space Blue-Noise Diffusion of
 Monte Carlo Sampling Error via Hierarchical Ordering of Pixels" (Ahmed and Wonka, SIGGRAPH Asia 2020)
@@ -22,8 +43,7 @@ re-derives the shuffled index with its own dimension, so the dimensions are deco
 bits: ``2 * log2(resolution) + log2(spp) <= 32`` (e.g. 2048^2 pixels with 1024 spp).
 
 Hashes are this package's lowbias32 (:mod:`vcsampler.samplers.hashing`), so the bits differ from
-pbrt-v4's, not the distribution.  Properties: ``sample_count`` (4), ``seed`` (0) and the film binding
-(:mod:`vcsampler.samplers.binding`).
+pbrt-v4's, not the distribution.
 """
 from __future__ import annotations
 
@@ -31,8 +51,9 @@ from itertools import permutations
 
 import numpy as np
 
+from ..points.sobol import reverse_bits32, sobol_2
 from . import hashing
-from .base import per_variant, screen_sampler_class
+from .base import ScreenParameters, ScreenSampler
 
 #: the 24 permutations of (0, 1, 2, 3), flattened: entry 4 p + d is permutation p applied to digit d
 DIGIT_PERMUTATIONS = np.array(list(permutations(range(4))), dtype=np.uint32).ravel()
@@ -45,31 +66,7 @@ def round_up_pow2(n: int) -> int:
     return 1 << max(0, int(n - 1).bit_length())
 
 
-def part1by1(x):
-    """Spread the low 16 bits of ``x`` to the even bit positions."""
-    x = x & 0x0000FFFF
-    x = (x | (x << 8)) & 0x00FF00FF
-    x = (x | (x << 4)) & 0x0F0F0F0F
-    x = (x | (x << 2)) & 0x33333333
-    x = (x | (x << 1)) & 0x55555555
-    return x
-
-
-def morton2(x, y):
-    """Morton (Z-order) code: x in the even bits, y in the odd bits."""
-    return part1by1(x) | (part1by1(y) << 1)
-
-
-def brev32(x):
-    """Reverse the 32 bits of ``x`` (generic shifts and masks)."""
-    x = ((x >> 1) & 0x55555555) | ((x & 0x55555555) << 1)
-    x = ((x >> 2) & 0x33333333) | ((x & 0x33333333) << 2)
-    x = ((x >> 4) & 0x0F0F0F0F) | ((x & 0x0F0F0F0F) << 4)
-    x = ((x >> 8) & 0x00FF00FF) | ((x & 0x00FF00FF) << 8)
-    return (x >> 16) | (x << 16)
-
-
-def owen_scramble(v, seed, brev=brev32):
+def owen_scramble(v, seed, brev=reverse_bits32):
     """Hash-based Owen scramble of the fixed-point value ``v`` (Laine-Karras style, Vegdahl's constants).
 
     Works on the bit-reversed value so that each output bit depends only on the bits above it.
@@ -81,16 +78,6 @@ def owen_scramble(v, seed, brev=brev32):
     v = v ^ (v * 0x05526C56)
     v = v ^ (v * 0x53A22864)
     return brev(v)
-
-
-def sobol_dim1(a, nbits: int):
-    """Second Sobol dimension (Pascal matrix mod 2) of index ``a`` using its low ``nbits`` bits."""
-    out = a & 0  # zero of the right type and width
-    v = 1 << 31
-    for i in range(nbits):
-        out = out ^ (((a >> i) & 1) * v)
-        v = v ^ (v >> 1)
-    return out
 
 
 class ZSobolLayout:
@@ -137,52 +124,48 @@ def value_2d(ops, perms, layout, rkey, dim, m):
     s0 = hashing.combine(rkey, dim)
     s1 = hashing.mix32(s0 ^ hashing.SALT_D)
     x = owen_scramble(ops.brev(idx), s0, ops.brev)
-    y = owen_scramble(sobol_dim1(idx, layout.nbits), s1, ops.brev)
+    y = owen_scramble(sobol_2(idx, layout.nbits), s1, ops.brev)
     return x, y
 
 
-@per_variant("zsobol")
-def zsobol_class(mi, dr):
-    Base = screen_sampler_class(mi, dr)
+class ZSobolSampler(ScreenSampler):
+    """Mitsuba sampler ``zsobol``: parameters and design in :mod:`vcsampler.samplers.zsobol`."""
 
-    class ZSobolSampler(Base):
-        """Mitsuba sampler ``zsobol`` (see the module docstring)."""
-        PLUGIN = "zsobol"
+    PLUGIN = "zsobol"
 
-        def _configure(self, props):
-            self._ops.brev = dr.brev if self._jit else brev32
-            self._tables.perms = self._ops.table(DIGIT_PERMUTATIONS)
-            rounded = round_up_pow2(self._spp)
-            if rounded != self._spp:
-                mi.Log(mi.LogLevel.Warn, f"zsobol: sample_count {self._spp} rounded up to {rounded} "
-                                         f"(a power of two is needed)")
-                self._spp = rounded
-                mi.Sampler.set_sample_count(self, rounded)
+    def _configure(self, params: ScreenParameters) -> None:
+        ScreenSampler._configure(self, params)
+        mi = self.mi
+        self._tables.perms = self._ops.table(DIGIT_PERMUTATIONS)
+        rounded = round_up_pow2(self._spp)
+        if rounded != self._spp:
+            mi.Log(mi.LogLevel.Warn, f"zsobol: sample_count {self._spp} rounded up to {rounded} "
+                                     f"(a power of two is needed)")
+            self._spp = rounded
+            mi.Sampler.set_sample_count(self, rounded)
 
-        def set_sample_count(self, spp):
-            Base.set_sample_count(self, round_up_pow2(spp) if isinstance(spp, int) and spp > 0 else spp)
+    def set_sample_count(self, spp):
+        ScreenSampler.set_sample_count(self, round_up_pow2(spp) if isinstance(spp, int) and spp > 0 else spp)
 
-        def _seed_pixels(self, lx, ly):
-            g = self._grid
-            # pixel coordinates made non-negative (sample_border puts the first column at -border)
-            bx, by = g.origin_x - min(0, g.origin_x), g.origin_y - min(0, g.origin_y)
-            self._layout = ZSobolLayout(g.width + bx, g.height + by, self._spp)
-            self._morton = morton2(lx + bx, ly + by)
+    def _seed_pixels(self, lx, ly):
+        g = self._grid
+        # pixel coordinates made non-negative (sample_border puts the first column at -border)
+        bx, by = g.origin_x - min(0, g.origin_x), g.origin_y - min(0, g.origin_y)
+        self._layout = ZSobolLayout(g.width + bx, g.height + by, self._spp)
+        self._morton = hashing.morton2(lx + bx, ly + by)
 
-        def _extra_state(self):
-            return (self._morton,)
+    def _extra_state(self):
+        return (self._morton,)
 
-        def _global_index(self):
-            return (self._morton << self._layout.log2_spp) | self._sample_index()
+    def _global_index(self):
+        return (self._morton << self._layout.log2_spp) | self._sample_index()
 
-        def _sample_1d(self):
-            d = self._dim
-            self._dim = d + 1
-            return value_1d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index())
+    def _sample_1d(self):
+        d = self._dim
+        self._dim = d + 1
+        return value_1d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index())
 
-        def _sample_2d(self):
-            d = self._dim
-            self._dim = d + 2
-            return value_2d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index())
-
-    return ZSobolSampler
+    def _sample_2d(self):
+        d = self._dim
+        self._dim = d + 2
+        return value_2d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index())

@@ -19,38 +19,28 @@ Zinterhof 1976 / Hellekalek (diaphony).
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
+from ..validation import check_int, check_points
+
 __all__ = ["relative_radius", "max_spacing", "periodogram", "image_periodogram", "raps", "anisotropy",
-           "radial_stats", "effective_nyquist", "oscillation", "diaphony", "frequency_unit"]
+           "radial_stats", "effective_nyquist", "oscillation", "diaphony", "diaphony_sq", "frequency_unit"]
 
 
 # --------------------------------------------------------------------------------------------------
 # helpers
 
-def _as_points(points, name: str = "points", *, torus: bool = True) -> np.ndarray:
-    p = np.asarray(points, dtype=np.float64)
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise ValueError(f"{name} must be an (n, 2) array, got shape {p.shape}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError(f"{name} must be finite (no NaN or infinity)")
-    if torus and p.size and (p.min() < 0 or p.max() >= 1):
-        raise ValueError(f"{name} must lie in [0, 1)^2, got values in [{p.min()}, {p.max()}]")
-    return p
-
-
 def _as_instances(points, name: str = "points") -> list[np.ndarray]:
     """One point set (n, 2) or several: a (K, n, 2) array or a list of (n_i, 2) arrays."""
     if isinstance(points, (list, tuple)) and points and np.ndim(points[0]) == 2:
-        sets = [_as_points(p, name) for p in points]
+        sets = [check_points(p, name) for p in points]
     else:
         arr = np.asarray(points, dtype=np.float64)
         if arr.ndim == 3:
-            sets = [_as_points(p, name) for p in arr]
+            sets = [check_points(p, name) for p in arr]
         else:
-            sets = [_as_points(arr, name)]
+            sets = [check_points(arr, name)]
     if not sets or any(s.shape[0] == 0 for s in sets):
         raise ValueError(f"{name}: every point set needs at least one point")
     return sets
@@ -81,7 +71,7 @@ def relative_radius(points, kind: str = "min", *, torus: bool = True) -> float:
     """
     if kind not in ("min", "mean"):
         raise ValueError(f"kind must be 'min' or 'mean', got {kind!r}")
-    p = _as_points(points, torus=torus)
+    p = check_points(points, torus=torus)
     n = p.shape[0]
     if n < 2:
         raise ValueError(f"points: relative_radius needs at least 2 points, got {n}")
@@ -95,12 +85,6 @@ def relative_radius(points, kind: str = "min", *, torus: bool = True) -> float:
 
 # --------------------------------------------------------------------------------------------------
 # periodograms
-
-def _check_size(size) -> int:
-    if isinstance(size, (bool, np.bool_)) or not isinstance(size, numbers.Integral) or size < 2:
-        raise ValueError(f"size must be an integer >= 2, got {size!r}")
-    return int(size)
-
 
 def _direct_power(p: np.ndarray, freqs: np.ndarray, chunk: int = 2048) -> np.ndarray:
     """|sum_j exp(-2 pi i (kx x_j + ky y_j))|^2 on the grid freqs x freqs, by separable matrix products."""
@@ -147,12 +131,10 @@ def periodogram(points, size: int, *, grid: int | None = None) -> np.ndarray:
 
     White noise has ``E[P(k)] = 1`` for ``k != 0``; ``P(0) = n``.
     """
-    size = _check_size(size)
+    size = check_int(size, "size", 2)
     sets = _as_instances(points)
     if grid is not None:
-        if isinstance(grid, (bool, np.bool_)) or not isinstance(grid, numbers.Integral) or grid < 1:
-            raise ValueError(f"grid must be an integer >= 1 or None, got {grid!r}")
-        grid = int(grid)
+        grid = check_int(grid, "grid", 1)
     freqs = np.arange(size) - size // 2
     total = np.zeros((size, size))
     for p in sets:
@@ -263,8 +245,7 @@ def _check_spectrum(freq, power, n):
     p = np.asarray(power, dtype=np.float64)
     if f.ndim != 1 or f.shape != p.shape or f.size < 2:
         raise ValueError("freq and power must be 1D arrays of the same length >= 2")
-    if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral) or n < 1:
-        raise ValueError(f"n must be an integer >= 1, got {n!r}")
+    check_int(n, "n", 1)
     return f, p
 
 
@@ -316,20 +297,43 @@ def oscillation(freq, power, n: int, *, counts=None) -> float:
 # --------------------------------------------------------------------------------------------------
 # discrepancy
 
-def _diaphony_sum(p: np.ndarray) -> float:
-    """sum_{i,j} [prod_d (1 + 2 pi^2 B2({x_id - x_jd})) - 1], B2(t) = t^2 - t + 1/6 (chunked numpy,
-    ~4M pairs = 32 MB per block)."""
-    chunk = max(1, 4_000_000 // max(1, p.shape[0]))
-    total = 0.0
-    c = 2.0 * math.pi ** 2
-    for start in range(0, p.shape[0], chunk):
-        q = p[start:start + chunk]
-        prod = np.ones((q.shape[0], p.shape[0]))
-        for d in range(2):
-            t = (q[:, None, d] - p[None, :, d]) % 1.0
-            prod *= 1.0 + c * (t * t - t + 1.0 / 6.0)
-        total += float(prod.sum()) - prod.size
-    return total
+def diaphony_sq(points, *, dtype=np.float64, chunk: int = 1 << 22) -> np.ndarray:
+    """Squared diaphony ``F^2`` of every point set in a batch ``(..., n, d)``; returns ``(...)`` float64.
+
+    ``F^2 = sum_{i,j} [prod_k (1 + 2 pi^2 B2(|x_ik - x_jk|)) - 1] / (n^2 ((1 + pi^2/3)^d - 1))`` with
+    ``B2(t) = t^2 - t + 1/6`` (Zinterhof 1976; ``B2({t}) = B2(|t|)`` for ``t`` in (-1, 1)), the closed
+    form of :func:`diaphony`.  Invariant under toroidal shifts (Cranley-Patterson rotations).
+
+    ``dtype``: precision of the pair terms (each in ``[1 - pi^2/6, 1 + pi^2/3]^d``); their sum is
+    always accumulated in float64.  The test battery evaluates millions of small sets in float32
+    (relative rounding ~1e-7, far below the differences it compares).  ``chunk`` bounds the pair
+    terms held at once: sets are taken ``chunk // n^2`` at a time, and a set larger than that is
+    summed in blocks of rows.
+    """
+    pts = np.asarray(points)
+    if pts.ndim < 2:
+        raise ValueError(f"points must be an (n, d) array or a batch (..., n, d), got shape {pts.shape}")
+    lead = pts.shape[:-2]
+    n, d = pts.shape[-2:]
+    flat = pts.reshape(-1, n, d)
+    out = np.empty(flat.shape[0])
+    c2, sixth = dtype(2 * math.pi ** 2), dtype(1 / 6)
+    step = max(1, chunk // (n * n))           # whole sets per block
+    rows = max(1, min(n, chunk // max(n, 1)))  # rows per block of one set (all of them when it fits)
+    norm = n * n * ((1 + math.pi ** 2 / 3) ** d - 1)
+    for s in range(0, flat.shape[0], step):
+        x = flat[s:s + step].astype(dtype)
+        total = np.zeros(x.shape[0])
+        for r0 in range(0, n, rows):
+            prod = None
+            for k in range(d):
+                c = x[:, :, k]
+                t = np.abs(c[:, r0:r0 + rows, None] - c[:, None, :])
+                f = 1.0 + c2 * (t * t - t + sixth)
+                prod = f if prod is None else prod * f
+            total += prod.sum(axis=(1, 2), dtype=np.float64)
+        out[s:s + x.shape[0]] = (total - n * n) / norm
+    return out.reshape(lead)
 
 
 def diaphony(points) -> float:
@@ -337,13 +341,9 @@ def diaphony(points) -> float:
 
     ``F^2 = sum_{h != 0} r(h)^-2 |S(h) / n|^2 / ((1 + pi^2 / 3)^2 - 1)`` with
     ``r(h) = prod max(1, |h_d|)`` and ``S(h) = sum_j exp(2 pi i h . x_j)``, evaluated in closed form
-    as ``sum_{i,j} [prod_d (1 + 2 pi^2 B2({x_id - x_jd})) - 1] / (n^2 ((1 + pi^2/3)^2 - 1))``,
-    ``B2(t) = t^2 - t + 1/6``.  ``O(n^2)``; white noise has ``E[F^2] = 1 / n``.
+    (:func:`diaphony_sq`).  ``O(n^2)``; white noise has ``E[F^2] = 1 / n``, one point gives 1.
     """
-    p = _as_points(points)
-    n = p.shape[0]
-    if n < 1:
+    p = check_points(points)
+    if p.shape[0] < 1:
         raise ValueError("points: diaphony needs at least one point")
-    s = _diaphony_sum(p)
-    norm = (1.0 + math.pi ** 2 / 3.0) ** 2 - 1.0
-    return math.sqrt(max(s, 0.0) / (n * n * norm))
+    return math.sqrt(max(float(diaphony_sq(p)), 0.0))

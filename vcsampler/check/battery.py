@@ -1,4 +1,4 @@
-"""A statistical test battery for samplers (the numbers only; Mitsuba glue in :mod:`vcsampler.check_draw`).
+"""A statistical test battery for samplers (the numbers only; Mitsuba glue in :mod:`vcsampler.check.draw`).
 
 The battery looks at raw sampler output, no rendering: an array ``samples[k, i, d]`` of the first ``D``
 dimensions drawn for seed ``k`` (``K`` seeds) in wavefront lane ``i`` of a ``W x H`` film at ``S``
@@ -51,9 +51,13 @@ import functools
 import hashlib
 import json
 import math
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
+
+from ..points.analysis import diaphony_sq
+from ..points.sobol import sobol_02
+from ..validation import check_int
 
 ALPHA = 0.001
 EFFECT_MASS = 0.005
@@ -65,9 +69,9 @@ DUPLICATE_R = 0.5
 EFFECT_NEIGHBOUR_R = 0.05
 CDF_GRID = 64          # CDF tested at t = j / 64 for the seed-level uniformity p-value
 TABLE_BINS = 4         # 4x4 contingency tables
-REFERENCE_SETS = 512
+REFERENCE_SETS = 512   # scrambled (0,2)-sequence sets averaged for the reference discrepancy
 ALIGN_SEEDS = 64       # seeds used by the pixel-alignment test
-STRAT_BUDGET = 1 << 27  # pair terms (n^2 per point set) the stratification test may evaluate   # scrambled (0,2)-sequence sets averaged for the reference discrepancy
+STRAT_BUDGET = 1 << 27  # pair terms (n^2 per point set) the stratification test may evaluate
 
 PASS, FAIL, INFO = "PASS", "FAIL", "INFO"
 
@@ -226,32 +230,9 @@ def l2_star_discrepancy_sq(points: np.ndarray, chunk: int = 1 << 22) -> np.ndarr
     return out.reshape(lead)
 
 
-def diaphony_sq(points: np.ndarray, chunk: int = 1 << 22) -> np.ndarray:
-    """Squared diaphony (normalised toroidal L2 discrepancy, shift invariant) of each point set.
-
-    ``F^2 = sum_ij [prod_k (1 + 2 pi^2 B2({x_ik - x_jk})) - 1] / (n^2 ((1 + pi^2/3)^d - 1))`` with
-    ``B2(t) = t^2 - t + 1/6`` (Zinterhof 1976; the form of vcsampler's references notes).  Invariant
-    under toroidal shifts (Cranley-Patterson rotations), so a rotated well-spread set keeps its value.
-    ``E[F^2] = 1 / n`` for independent uniform points.  ``points``: ``(..., n, d)``; returns ``(...)``.
-    """
-    pts = np.asarray(points)
-    lead = pts.shape[:-2]
-    n, d = pts.shape[-2:]
-    flat = pts.reshape(-1, n, d)
-    out = np.empty(flat.shape[0])
-    step = max(1, chunk // (n * n))
-    c2 = np.float32(2 * math.pi ** 2)
-    for s in range(0, flat.shape[0], step):
-        xf = flat[s:s + step].astype(np.float32)
-        prod = None
-        for k in range(d):
-            c = xf[:, :, k]
-            t = np.abs(c[:, :, None] - c[:, None, :])      # B2({t}) = B2(|t|) for t in (-1, 1)
-            f = 1.0 + c2 * (t * t - t + np.float32(1 / 6))
-            prod = f if prod is None else prod * f
-        total = prod.sum(axis=(1, 2), dtype=np.float64) - n * n
-        out[s:s + xf.shape[0]] = total / (n * n * ((1 + math.pi ** 2 / 3) ** d - 1))
-    return out.reshape(lead)
+def _diaphony_sq(points: np.ndarray) -> np.ndarray:
+    """:func:`vcsampler.points.analysis.diaphony_sq` in float32, as the battery evaluates it."""
+    return diaphony_sq(points, dtype=np.float32)
 
 
 def l2_star_iid_expectation(n: int, d: int = 2) -> float:
@@ -259,39 +240,20 @@ def l2_star_iid_expectation(n: int, d: int = 2) -> float:
     return (2.0 ** -d - 3.0 ** -d) / n
 
 
-def sequence_02(n: int) -> np.ndarray:
-    """The first ``n`` points of the (0,2)-sequence formed by the first two Sobol' dimensions, as uint32.
-
-    Dimension 0 is the base-2 radical inverse (bit reversal of the index); dimension 1 has the Pascal
-    matrix mod 2 as generator: direction numbers ``v_0 = 2^31``, ``v_{j+1} = v_j ^ (v_j >> 1)``.
-    Returns ``(n, 2)`` 32-bit integers (divide by 2^32 for points in [0, 1)).
-    """
-    if n < 1 or n > 2 ** 31:
-        raise ValueError(f"n: must be in [1, 2^31], got {n!r}")
-    idx = np.arange(n, dtype=np.uint64)
-    out = np.zeros((n, 2), dtype=np.uint64)
-    v = 1 << 31
-    for j in range(max(1, int(n - 1).bit_length())):
-        bit = (idx >> np.uint64(j)) & np.uint64(1)
-        out[:, 0] |= bit << np.uint64(31 - j)
-        out[:, 1] ^= bit * np.uint64(v)
-        v ^= v >> 1
-    return out.astype(np.uint32)
-
-
 @functools.lru_cache(maxsize=64)
 def discrepancy_02_reference(n: int, sets: int = REFERENCE_SETS, seed: int = 12345) -> tuple[float, float]:
     """Mean squared L2-star discrepancy and diaphony of ``n`` points of a digitally shifted (0,2)-sequence.
 
-    The first ``n`` points of :func:`sequence_02`, XOR-ed with one random 32-bit shift per dimension
+    The first ``n`` points of the (0,2)-sequence (:func:`vcsampler.points.sobol.sobol_02`), XOR-ed with
+    one random 32-bit shift per dimension
     (a digital shift keeps the (0,m,2)-net property, and is the randomisation of Mitsuba's
     ``ldsampler``), averaged over ``sets`` shifts drawn from a fixed ``seed`` (reproducible).
     """
-    base = sequence_02(n)
+    base = sobol_02(n)
     rng = np.random.default_rng(seed)
     shifts = rng.integers(0, 2 ** 32, size=(sets, 1, 2), dtype=np.uint64).astype(np.uint32)
     pts = (base[None] ^ shifts).astype(np.float64) / 2.0 ** 32
-    return float(l2_star_discrepancy_sq(pts).mean()), float(diaphony_sq(pts).mean())
+    return float(l2_star_discrepancy_sq(pts).mean()), float(_diaphony_sq(pts).mean())
 
 
 def detection_power(delta: float, sd_seed: float, seeds: int, tests: int, alpha: float = ALPHA,
@@ -338,8 +300,7 @@ def _validate(samples, width, height, spp):
     if x.ndim != 3:
         raise ValueError(f"samples: expected an array of shape (seeds, width*height*spp, dims), got shape {x.shape}")
     for name, v in (("width", width), ("height", height), ("spp", spp)):
-        if not isinstance(v, (int, np.integer)) or v < 1:
-            raise ValueError(f"{name}: must be an integer >= 1, got {v!r}")
+        check_int(v, name, 1)
     if x.shape[1] != width * height * spp:
         raise ValueError(f"samples: axis 1 has {x.shape[1]} lanes, expected width*height*spp = "
                          f"{width}*{height}*{spp} = {width * height * spp}")
@@ -510,9 +471,9 @@ def _stratification_tests(x, width, height, spp, pairs2d):
     out = []
     for a, b in pairs2d:
         sets = _pixel_sets(x, spp, a, b)
-        t2 = l2_star_discrepancy_sq(sets).mean(axis=1)                         # per seed (K,)
-        f2 = float(diaphony_sq(sets).mean())
-        mean, _, p = seed_t_test(t2, iid, alternative="greater")
+        disc2 = l2_star_discrepancy_sq(sets).mean(axis=1)                         # per seed (K,)
+        f2 = float(_diaphony_sq(sets).mean())
+        mean, _, p = seed_t_test(disc2, iid, alternative="greater")
         ratio = math.sqrt(max(float(mean), 0.0) / iid)
         r02 = math.sqrt(max(float(mean), 0.0) / ref02)
         dia = math.sqrt(max(f2, 0.0) * spp)                                    # ratio to iid (E = 1/n)
@@ -554,14 +515,14 @@ def _alignment_test(x, width, height, spp, pair):
         return []
     x = x[:ALIGN_SEEDS]
     offsets = alignment_offsets(spp)
-    base = diaphony_sq(_pixel_sets(x, spp, a, b, 0, P)).mean(axis=1)
+    base = _diaphony_sq(_pixel_sets(x, spp, a, b, 0, P)).mean(axis=1)
     best_o, best_p, best_ratio = 0, 1.0, 1.0
     ps = []
     for o in offsets:
-        t2 = diaphony_sq(_pixel_sets(x, spp, a, b, o, P)).mean(axis=1)
-        _, _, p = seed_t_test(base - t2, 0.0, alternative="greater")
+        shifted = _diaphony_sq(_pixel_sets(x, spp, a, b, o, P)).mean(axis=1)
+        _, _, p = seed_t_test(base - shifted, 0.0, alternative="greater")
         ps.append(float(p))
-        ratio = math.sqrt(max(float(base.mean()), 0.0) / max(float(t2.mean()), 1e-300))
+        ratio = math.sqrt(max(float(base.mean()), 0.0) / max(float(shifted.mean()), 1e-300))
         if ratio > best_ratio:
             best_o, best_ratio = o, ratio
     best_p = min(1.0, min(ps) * len(offsets)) if ps else 1.0
@@ -742,10 +703,10 @@ class BatteryReport:
             fails = [r for r in rs if r.status == FAIL]
             pool = fails or rs
 
-            def key(r):
+            def key(r, failing=bool(fails)):
                 pv = r.p_holm if r.p_holm is not None else (r.p if r.p is not None else 1.0)
                 eff = abs(r.effect) if r.effect is not None else 0.0
-                return (pv, -eff) if not fails else (-eff, pv)
+                return (-eff, pv) if failing else (pv, -eff)
             out[fam] = (min(pool, key=key), len(fails), len(rs))
         return out
 
@@ -816,7 +777,7 @@ class BatteryReport:
         return json.dumps(self.to_dict(), indent=1)
 
     @classmethod
-    def from_dict(cls, d: dict) -> "BatteryReport":
+    def from_dict(cls, d: dict) -> BatteryReport:
         """Rebuild a report from :meth:`to_dict` output (e.g. JSON written by ``vcsampler check --json``)."""
         fields = {f.name for f in dataclasses.fields(TestResult)}
         results = [TestResult(**{k: v for k, v in r.items() if k in fields}) for r in d["results"]]

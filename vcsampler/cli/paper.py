@@ -23,7 +23,7 @@ def add_arguments(p):
 
 def run(args) -> int:
     from ..paper import PaperConfig, reproduce
-    from ..pointsets import DEFAULT_CANDIDATES
+    from ..points import DEFAULT_CANDIDATES
 
     kw = {"size": args.size, "initial_density": args.initial_density,
           "candidates": DEFAULT_CANDIDATES if args.candidates is None else args.candidates, "jobs": args.jobs}

@@ -14,9 +14,9 @@ SAMPLER_KEEP = ("sample_count", "seed")
 
 def add_arguments(parser) -> None:
     parser.add_argument("scene", help="Mitsuba scene XML file")
+    from ..samplers import BUILTIN, PLUGINS
     parser.add_argument("--sampler", default=None,
-                        help="sampler plugin to use instead of the scene's (vcsampler, bestcandidate, zsobol, "
-                             "independent, stratified, multijitter, ldsampler, orthogonal)")
+                        help=f"sampler plugin to use instead of the scene's ({', '.join((*PLUGINS, *BUILTIN))})")
     parser.add_argument("--spp", type=int, default=0, help="samples per pixel (0: the scene's)")
     parser.add_argument("--seed", type=int, default=0, help="render seed")
     parser.add_argument("-o", "--output", default=None, help="output image (.exr, .png, ...; default SCENE.exr)")
@@ -55,10 +55,10 @@ def run(args) -> int:
 
     import mitsuba as mi
 
-    import vcsampler
-    from vcsampler.mask import _atomic_write
-    vcsampler.variant(args.variant)
-    from vcsampler import samplers
+    from .. import samplers
+    from ..io import atomic_write
+    from ..variants import variant
+    variant(args.variant)
     samplers.register()
 
     resolver = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
@@ -75,7 +75,7 @@ def run(args) -> int:
     bitmap = mi.Bitmap(img)
     if out.suffix.lower() not in (".exr", ".hdr", ".pfm", ".rgbe"):  # 8-bit formats: sRGB
         bitmap = bitmap.convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.UInt8, srgb_gamma=True)
-    _atomic_write(out, lambda tmp: bitmap.write(str(tmp)))  # synchronous (write_bitmap is async)
+    atomic_write(out, lambda tmp: bitmap.write(str(tmp)))  # synchronous (write_bitmap is async)
     sampler = scene.sensors()[0].sampler()
     name = getattr(sampler, "PLUGIN", None) or sampler.class_name()
     print(f"{out}: {img.shape[1]}x{img.shape[0]}, sampler {name}, {sampler.sample_count()} spp, seed {args.seed}")

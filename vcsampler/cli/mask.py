@@ -28,7 +28,7 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from ..mask import RankMask, normalize_shape, save_mask
+    from ..masks import RankMask, normalize_shape, save_mask
 
     if len(args.size) not in (1, 2):
         raise ValueError(f"--size takes one or two integers, got {len(args.size)}")
@@ -79,7 +79,7 @@ def plot_mask(mask, path) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ..mask import _atomic_write
+    from ..io import save_figure
 
     k = len(PLOT_DENSITIES)
     fig, axes = plt.subplots(2, k + 1, figsize=(3.0 * (k + 1), 6.2))
@@ -107,5 +107,5 @@ def plot_mask(mask, path) -> None:
     fig.suptitle("void-and-cluster rank mask: dot profiles and radially averaged power spectra "
                  "(dotted: principal frequency $\\sqrt{d}$)", fontsize=10)
     fig.tight_layout()
-    _atomic_write(Path(path), lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    save_figure(fig, Path(path), dpi=110)
     plt.close(fig)

@@ -37,10 +37,12 @@ Importance
 from __future__ import annotations
 
 import math
-import numbers
 from pathlib import Path
 
 import numpy as np
+
+from ..io import read_rgb_exr, write_rgb_exr
+from ..validation import check_int, check_number, check_seed
 
 #: Rec. 709 / sRGB luminance weights (Mitsuba's ``luminance()``)
 LUMINANCE_WEIGHTS = np.array([0.212671, 0.715160, 0.072169])
@@ -72,10 +74,7 @@ def check_envmap(img, name: str = "envmap") -> np.ndarray:
 
 
 def _check_size(height, width) -> tuple[int, int]:
-    for nm, v, lo in (("height", height, 3), ("width", width, 2)):
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral) or v < lo:
-            raise ValueError(f"{nm} must be an integer >= {lo}, got {v!r}")
-    return int(height), int(width)
+    return check_int(height, "height", 3), check_int(width, "width", 2)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -199,24 +198,13 @@ def importance(img, blur: float = 0.0, clamp: float | None = None) -> np.ndarray
         positive wherever the radiance is.
     """
     arr = check_envmap(img)
-    try:
-        blur = float(blur)
-    except (TypeError, ValueError):
-        raise ValueError(f"blur must be a number >= 0, got {blur!r}") from None
-    if not (blur >= 0 and math.isfinite(blur)):
-        raise ValueError(f"blur must be a finite number >= 0, got {blur!r}")
+    blur = check_number(blur, "blur", 0)
     lum = luminance(arr)
     if blur > 0:
         from scipy.ndimage import gaussian_filter
         lum = gaussian_filter(lum, blur, mode=("nearest", "wrap"))
     if clamp is not None:
-        try:
-            c = float(clamp)
-        except (TypeError, ValueError):
-            raise ValueError(f"clamp must be a number > 0 or None, got {clamp!r}") from None
-        if not (c > 0 and math.isfinite(c)):
-            raise ValueError(f"clamp must be a finite number > 0 or None, got {clamp!r}")
-        lum = np.minimum(lum, c)
+        lum = np.minimum(lum, check_number(clamp, "clamp (or None)", 0, open_low=True))
     return np.maximum(lum, 0.0) * texel_solid_angles(*arr.shape[:2])
 
 
@@ -229,43 +217,17 @@ def read_envmap(path) -> np.ndarray:
     The file must have ``R``, ``G`` and ``B`` channels (an ``A`` channel is ignored) of at least 3x2
     pixels, with finite, non-negative values; anything else raises a ``ValueError`` naming the file.
     """
-    path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"environment map {str(path)!r} does not exist")
-    if path.suffix.lower() != ".exr":
-        raise ValueError(f"environment map must be an OpenEXR (.exr) file, got {path.name!r}")
-    import OpenEXR
-    try:
-        with OpenEXR.File(str(path), separate_channels=True) as f:
-            channels = {k: np.array(v.pixels) for k, v in f.channels().items()}
-    except Exception as exc:
-        raise ValueError(f"environment map {str(path)!r} is not a readable OpenEXR file ({exc})") from None
-    missing = [c for c in "RGB" if c not in channels]
-    if missing:
-        raise ValueError(f"environment map {str(path)!r} needs R, G and B channels; it has "
-                         f"{', '.join(sorted(channels)) or 'none'}")
-    planes = [channels[c] for c in "RGB"]
-    if any(p.ndim != 2 for p in planes) or len({p.shape for p in planes}) != 1:
-        raise ValueError(f"environment map {str(path)!r}: R, G, B must be 2D planes of one size")
-    img = np.stack([p.astype(np.float32) for p in planes], axis=-1)
-    return check_envmap(img, name=f"environment map {str(path)!r}")
+    img = read_rgb_exr(path, "environment map")
+    return check_envmap(img, name=f"environment map {str(Path(path))!r}")
 
 
 def write_envmap(path, img) -> Path:
-    """Write ``img (H, W, 3)`` as a float32 RGB OpenEXR file, atomically (via ``mask._atomic_write``)."""
+    """Write ``img (H, W, 3)`` as a float32 RGB OpenEXR file, atomically."""
     arr = check_envmap(img)
     path = Path(path)
     if path.suffix.lower() != ".exr":
         raise ValueError(f"environment map path must end in .exr, got {path.name!r}")
-    import OpenEXR
-    from .mask import _atomic_write
-
-    def write(tmp):
-        header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
-        with OpenEXR.File(header, {"RGB": arr}) as f:
-            f.write(str(tmp))
-    _atomic_write(path, write)
-    return path
+    return write_rgb_exr(path, arr)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -337,15 +299,8 @@ def sky_envmap(width: int = 256, height: int = 128, sun_elevation: float = 35.0,
               "clouds": (clouds, 0, 1), "sun_radius": (sun_radius, 1e-6, 45)}
     vals = {}
     for nm, (v, lo, hi) in params.items():
-        try:
-            f = float(v)
-        except (TypeError, ValueError):
-            raise ValueError(f"{nm} must be a number in [{lo}, {hi}], got {v!r}") from None
-        if not (math.isfinite(f) and lo <= f <= hi):
-            raise ValueError(f"{nm} must be a finite number in [{lo}, {hi}], got {v!r}")
-        vals[nm] = f
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+        vals[nm] = check_number(v, nm, lo, hi)
+    seed = check_seed(seed)
 
     theta, phi = texel_angles(h, w)
     dirs = angles_to_direction(theta[:, None], phi[None, :])          # (h, w, 3)
@@ -366,7 +321,7 @@ def sky_envmap(width: int = 256, height: int = 128, sun_elevation: float = 35.0,
     glow = (0.5 + 0.15 * t) * np.exp(-gamma / glow_width) + 0.15 * (1 + cos_gamma ** 2)
     sky = sky * (1.0 + glow[..., None] * np.array([1.0, 0.9, 0.7]))
     if vals["clouds"] > 0:
-        n = _value_noise(h, w, int(seed))
+        n = _value_noise(h, w, seed)
         cover = np.clip((n - (1 - vals["clouds"])) / 0.15, 0, 1)[..., None]
         sky = sky * (1 - cover) + cover * np.array([0.75, 0.75, 0.78]) * (0.7 + 0.6 * haze)
     # ground: a dim diffuse reflector of the sky, darker away from the horizon

@@ -62,9 +62,8 @@ def _parse_pattern(text):
 def run(args) -> int:
     import json
 
-    from ..check import summary_markdown
-    from ..check_draw import check_sampler
-    from ..mask import _atomic_write
+    from ..check import check_sampler, summary_markdown
+    from ..io import write_text
 
     specs = _parse_samplers(args.sampler)
     pattern = _parse_pattern(args.pattern)
@@ -83,10 +82,6 @@ def run(args) -> int:
     if args.json:
         payload = json.dumps([r.to_dict() for r in reports] if len(reports) > 1 else reports[0].to_dict(),
                              indent=1)
-
-        def write(tmp):
-            with open(tmp, "w") as f:
-                f.write(payload)
-        _atomic_write(args.json, write)
+        write_text(args.json, payload)
         print(f"wrote {args.json}")
     return 0 if all(r.passed for r in reports) else 1

@@ -38,8 +38,9 @@ def run(args) -> int:
 
     import numpy as np
 
-    from .. import envlight, envmap
-    from ..mask import _atomic_write, cached_mask
+    from ..envlight import draw_lights, env_lights, envmap
+    from ..io import write_png, write_text
+    from ..masks import cached_mask
 
     out = Path(args.output)
     if out.suffix.lower() not in (".xml", ".json"):
@@ -53,16 +54,15 @@ def run(args) -> int:
         if len(size) not in (1, 2):
             raise ValueError("--mask-size takes one or two integers")
         mask = cached_mask(tuple(size) if len(size) == 2 else size[0], sigma=args.mask_sigma, seed=args.mask_seed)
-    lights = envlight.env_lights(img, args.count, seed=args.seed, method=args.method, mask=mask,
+    lights = env_lights(img, args.count, seed=args.seed, method=args.method, mask=mask,
                                  blur=args.blur, clamp=args.clamp, footprint=args.footprint)
     if out.suffix.lower() == ".xml":
         lights.write_xml(out)
     else:
-        text = json.dumps(lights.to_dict(), indent=1)
-        _atomic_write(out, lambda tmp: Path(tmp).write_text(text))
+        write_text(out, json.dumps(lights.to_dict(), indent=1))
     png = None if (args.png or "").lower() == "none" else Path(args.png) if args.png else out.with_suffix(".png")
     if png is not None:
-        envlight.write_png(png, envlight.draw_lights(img, lights, width=args.png_width))
+        write_png(png, draw_lights(img, lights, width=args.png_width))
     power = envmap.total_power(img)
     ratio = lights.total / power
     print(f"{len(lights)} lights ({args.method}, requested {args.count}, seed {args.seed}) -> {out}"

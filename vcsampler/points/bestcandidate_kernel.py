@@ -1,6 +1,6 @@
 """Numba kernel of Mitchell's progressive best-candidate dart throwing on the unit torus.
 
-Used by :func:`vcsampler.pointsets.best_candidate` (which validates the arguments and documents the
+Used by :func:`vcsampler.points.best_candidate` (which validates the arguments and documents the
 rule).  The kernel draws, for the ``k``-th new point (``k`` points already placed), ``c(k)``
 independent uniform candidates and keeps the one whose toroidal distance to its nearest placed point
 is largest (Mitchell 1991).  With ``c(k) = m k`` that is ``O(m n^2)`` candidates, far too many to
@@ -226,8 +226,8 @@ def _leaf_max(x0, y0, h, eps, px, py, k, g, head, nxt, sk, sx, sy, ss, sxf, syf)
 def best_candidate_kernel(n, seed, mult, const, leaves_per_point, eps_rel, direct_max, out, stats):
     """Fill ``out`` (n, 2) with progressive best-candidate points; candidates for the new point when
     ``k`` points are placed: ``max(const, ceil(mult * k))``.  While that is at most ``direct_max``
-    the candidates are drawn one by one over the whole torus (cheaper for small sets).  ``stats`` (4 int64) accumulates leaves
-    visited, bounds tightened, candidates evaluated and leaves marked dirty."""
+    the candidates are drawn one by one over the whole torus (cheaper for small sets).  ``stats``
+    (4 int64) accumulates leaves visited, bounds tightened, candidates evaluated and leaves marked dirty."""
     np.random.seed(seed)
     px = np.empty(n)
     py = np.empty(n)
@@ -282,7 +282,7 @@ def best_candidate_kernel(n, seed, mult, const, leaves_per_point, eps_rel, direc
         bx = 0.0
         by = 0.0
         if nc <= direct_max and not built:  # few candidates: draw them one by one
-            for t in range(nc):
+            for _ in range(nc):
                 qx = np.random.random()
                 qy = np.random.random()
                 d2 = _nearest2(qx, qy, px, py, k, g, head, nxt, best2)
@@ -367,7 +367,7 @@ def best_candidate_kernel(n, seed, mult, const, leaves_per_point, eps_rel, direc
                     cq = tc[top]
                     if cq <= 8 or top + 4 > tx.shape[0]:
                         stats[2] += cq
-                        for t in range(cq):
+                        for _ in range(cq):
                             qx = sx0 + sd * np.random.random()
                             qy = sy0 + sd * np.random.random()
                             if qx >= 1.0:

@@ -23,7 +23,7 @@ def _int_list(text: str) -> list[int]:
 
 
 def _names(text: str) -> list[str]:
-    # entries may carry options with commas ("vcsampler:pattern=mask,mask_size=64"): split on spaces
+    # entries may carry options with commas ("vcsampler:pattern=net,mask_size=64"): split on spaces
     # and on commas that start a new entry (a token without '=')
     out: list[str] = []
     for tok in text.split():
@@ -45,7 +45,8 @@ def add_arguments(p) -> None:
                    help="comma-separated sampler entries, 'name' or 'name:key=value' (default: every "
                         "available sampler, vcsampler once per base-set pattern)%(default).0s")
     p.add_argument("--spp", default=None,
-                   help="comma-separated requested sample counts (default: 1,2,4,...,256; quick: 1,4,16,64)%(default).0s")
+                   help="comma-separated requested sample counts (default: 1,2,4,...,256; quick: 1,4,16,64)"
+                        "%(default).0s")
     p.add_argument("--seeds", type=int, default=None, help="number of seeds 0..K-1 (default: 8)%(default).0s")
     p.add_argument("--size", type=int, default=None,
                    help="film width and height in pixels (default: 128; quick: 64)%(default).0s")
@@ -85,8 +86,8 @@ def config_from_args(args):
     else:
         missing = [f"{n} (plugin not registered)" for n in entries.BUILTIN + entries.PEERS if n not in avail]
         samplers = []
-        for e in entries.default_entries(avail, default_vcsampler_options()):
-            try:  # a plugin still being written may fail for some options: leave it out, say why
+        for e in entries.default_entries(avail):
+            try:  # an entry that does not load (e.g. a broken plugin) is left out and named in the report
                 runner.used_counts(e, (1, 4))
                 samplers.append(e)
             except ValueError as exc:
@@ -102,28 +103,16 @@ def config_from_args(args):
         ref_spp=args.ref_spp if args.ref_spp is not None else base["ref_spp"],
         out=str(args.out), cache=cache, jobs=jobs, quick=bool(args.quick),
         progress=not args.no_progress, extra={"missing_samplers": missing},
-        battery=not getattr(args, "no_battery", False), envlights=not getattr(args, "no_envlights", False))
-
-
-def default_vcsampler_options() -> tuple[str, ...]:
-    """``vcsampler:pattern=P`` for every base-set pattern other than the plugin's default."""
-    try:
-        from ..samplers import vcsampler as vs
-    except ImportError:
-        return ()
-    pats = getattr(vs, "PATTERNS", ())
-    default = getattr(vs, "DEFAULT_PATTERN", None)
-    return tuple(f"vcsampler:pattern={p}" for p in pats if p != default)
+        battery=not args.no_battery, envlights=not args.no_envlights)
 
 
 def run(args) -> int:
-    import vcsampler
-    vcsampler.variant()
-    from ..harness import report, runner
+    from ..harness import pipeline
+    from ..variants import variant
+    variant()
     cfg = config_from_args(args)
     print(f"vcsampler eval: {len(cfg.scenes)} scenes x {len(cfg.samplers)} samplers x spp {list(cfg.spp)} "
           f"x {cfg.seeds} seeds at {cfg.size}px, {cfg.jobs} jobs; cache {cfg.cache}")
-    data = runner.run(cfg)
-    path = report.write_report(data, cfg.out)
+    data, path = pipeline.evaluate(cfg)
     print(f"vcsampler eval: {data['rendered']} renders in {data['wall_s']:.0f} s; report: {path}")
     return 0

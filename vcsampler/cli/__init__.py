@@ -1,4 +1,4 @@
-"""``vcsampler`` command line: one verb per module in :mod:`vcsampler.commands`.
+"""``vcsampler`` command line: one verb per module of this package.
 
 Each command module defines ``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``
 and imports its heavy dependencies (numba, Mitsuba) inside ``run`` so that ``--help`` stays fast.
@@ -9,7 +9,7 @@ import argparse
 import importlib
 import sys
 
-# verb -> module under vcsampler.commands; the order is the order of `vcsampler --help`
+# verb -> module of this package; the order is the order of `vcsampler --help`
 COMMANDS = {
     "mask": "mask",
     "paper": "paper",
@@ -25,12 +25,12 @@ def build_parser() -> argparse.ArgumentParser:
         prog="vcsampler",
         description="Blue-noise sampling from a void-and-cluster rank mask: masks, point sets, "
                     "Mitsuba sampler plugins and their evaluation.")
-    from . import __version__
+    from .. import __version__
     parser.add_argument("--version", action="version", version=f"vcsampler {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for verb, modname in COMMANDS.items():
-        mod = importlib.import_module(f".commands.{modname}", __package__)
+        mod = importlib.import_module(f".{modname}", __name__)
         p = sub.add_parser(verb, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP),
                            formatter_class=argparse.ArgumentDefaultsHelpFormatter)
         mod.add_arguments(p)

@@ -3,22 +3,22 @@
 Paper Section 6 samples an importance image by a pointwise threshold against the stochastic dither
 array (Eq. 6): a cell is selected where the importance exceeds the mask's threshold, so the selected
 cells follow the importance and are spread as blue noise.  :func:`env_lights` applies this to a
-lat-long environment map (:mod:`vcsampler.envmap`): every selected texel becomes a directional light
+lat-long environment map (:mod:`vcsampler.envlight.envmap`): every selected texel becomes a directional light
 with a Horvitz-Thompson weight, so that the expected lighting over random mask offsets equals the
 environment's exactly.  The baselines with the same expected count are here too:
 :func:`independent_lights`, :func:`iid_lights` and :func:`median_cut_lights` (Debevec 2005).
 
 Inclusion probabilities (water filling)
 ---------------------------------------
-With importance ``I_c >= 0`` (default: luminance times solid angle, :func:`vcsampler.envmap.importance`)
+With importance ``I_c >= 0`` (default: luminance times solid angle, :func:`vcsampler.envlight.envmap.importance`)
 and a requested ``count``, :func:`inclusion_probabilities` returns ``p_c = min(1, s I_c)`` with the
-scale ``s`` chosen so that ``sum_c p_c = count`` exactly.  That is the issue's "scale the importance so
+scale ``s`` chosen so that ``sum_c p_c = count`` exactly.  That is "scale the importance so
 that its sum is count": when no cell saturates, ``p = count * I / sum(I)``; a cell whose scaled
 importance exceeds 1 (a bright sun) is always taken, carries its whole energy in its weight (the
 "excess"), and the scale of the other cells is raised so that the expected count still equals the
 request (otherwise saturated cells would silently lower it).
 
-Exact Eq. 6 threshold (why not ``pointsets.adaptive_threshold``)
+Exact Eq. 6 threshold (why not ``points.adaptive_threshold``)
 ---------------------------------------------------------------
 The mask ``R`` (``M x N`` ranks ``0 .. K-1``, ``K = M N``) is tiled over the map and shifted
 toroidally by an offset ``(o_y, o_x)`` uniform on the mask, and a sub-rank jitter ``u`` uniform in
@@ -31,18 +31,18 @@ toroidally by an offset ``(o_y, o_x)`` uniform on the mask, and a sub-rank jitte
 offset is, and ``R`` is a bijection onto ``0..K-1``, so the rank ``r`` at ``c`` is uniform on
 ``{0..K-1}``; with ``u`` independent and uniform on ``[0, 1)``, ``(r + u)`` is uniform on ``[0, K)``,
 so ``t_c`` is uniform on ``[0, 1)`` and ``P(t_c < p_c) = p_c``.  QED.  The plain threshold
-``(r + 0.5) / K`` of ``mask.thresholds`` would quantise ``P`` to multiples of ``1/K`` (a cell with
+``(r + 0.5) / K`` of ``masks.thresholds`` would quantise ``P`` to multiples of ``1/K`` (a cell with
 ``p < 0.5/K`` would never be chosen: biased).  Cells at the same mask position in different tiles
 share their threshold (the tiling correlation), which changes the joint law but not these marginals;
 the default mask has the map's own size, so there is one tile and the x-period is the map's.
-``pointsets.adaptive_threshold`` applies Eq. 6 with the fixed thresholds ``(rank + 0.5) / K`` (its
+``points.adaptive_threshold`` applies Eq. 6 with the fixed thresholds ``(rank + 0.5) / K`` (its
 ``jitter`` moves points inside their pixel, it does not jitter the thresholds), so its inclusion
 probabilities are quantised; it is not reused here.
 
 Horvitz-Thompson weights
 ------------------------
 A selected texel ``c`` becomes a light towards ``d_c`` carrying irradiance ``L_c Omega_c / p_c``
-(RGB; ``Omega_c`` the texel solid angle of :func:`vcsampler.envmap.texel_solid_angles`).  For any
+(RGB; ``Omega_c`` the texel solid angle of :func:`vcsampler.envlight.envmap.texel_solid_angles`).  For any
 integrand ``f`` (e.g. the shading of one pixel, visibility included),
 ``E[sum_selected f(d_c) L_c Omega_c / p_c] = sum_c f(d_c) L_c Omega_c`` -- the texel quadrature of the
 environment (Horvitz and Thompson 1952).  That quadrature equals Mitsuba's envmap emitter's integral
@@ -57,12 +57,14 @@ the direction to the sky; ``irradiance`` = the weight).
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..io import write_text
+from ..masks import RankMask, cached_mask, is_permutation
+from ..validation import check_int, check_seed
 from . import envmap as _em
 
 METHODS = ("dither", "independent", "iid", "median_cut")
@@ -95,7 +97,7 @@ class LightSet:
 
     @property
     def total(self) -> np.ndarray:
-        """Sum of the RGB weights (an unbiased estimate of :func:`vcsampler.envmap.total_power`)."""
+        """Sum of the RGB weights (an unbiased estimate of :func:`vcsampler.envlight.envmap.total_power`)."""
         return self.weights.sum(axis=0)
 
     def to_dict(self, prefix: str = "envlight", to_world=None) -> dict:
@@ -135,29 +137,18 @@ class LightSet:
 
     def write_xml(self, path, prefix: str = "envlight", to_world=None) -> Path:
         """Write :meth:`to_xml` atomically."""
-        from .mask import _atomic_write
-        path = Path(path)
-        text = self.to_xml(prefix, to_world)
-        _atomic_write(path, lambda tmp: Path(tmp).write_text(text))
-        return path
+        return write_text(Path(path), self.to_xml(prefix, to_world))
 
 
 # --------------------------------------------------------------------------------------------------
 # argument checks
 
 def _check_count(count, limit: int | None = None) -> int:
-    if isinstance(count, (bool, np.bool_)) or not isinstance(count, numbers.Integral) or count < 1:
-        raise ValueError(f"count must be an integer >= 1, got {count!r}")
+    count = check_int(count, "count", 1)
     if limit is not None and count > limit:
         raise ValueError(f"count must be <= {limit} (the number of texels with positive importance), "
                          f"got {count}")
-    return int(count)
-
-
-def _check_seed(seed) -> int:
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    return int(seed)
+    return count
 
 
 def _prepare(envmap, importance=None, blur: float = 0.0, clamp=None):
@@ -215,7 +206,6 @@ def inclusion_probabilities(importance, count) -> np.ndarray:
 
 
 def _mask_ranks(mask, shape) -> np.ndarray:
-    from .mask import RankMask, cached_mask, is_permutation
     if mask is None:
         h, w = shape
         if h * w <= 512 * 512:
@@ -247,7 +237,8 @@ def dither_selection(p, ranks, rng) -> np.ndarray:
 
 
 def _directions(img, ys, xs, omega, footprint: bool, rng):
-    """Texel-centre directions and solid angles, or ones drawn in the texel footprint (``envmap.sample_texel_footprint``)."""
+    """Texel-centre directions and solid angles, or ones drawn in the texel footprint
+    (``envmap.sample_texel_footprint``)."""
     if footprint:
         return _em.sample_texel_footprint(ys, xs, img.shape[0], img.shape[1], rng)
     return _em.texel_directions(*img.shape[:2])[ys, xs], omega[ys, xs]
@@ -270,7 +261,7 @@ def env_lights(envmap, count, seed=0, *, method: str = "dither", mask=None, impo
 
     Parameters
     ----------
-    envmap : (H, W, 3) linear RGB radiance in Mitsuba's lat-long convention (:mod:`vcsampler.envmap`).
+    envmap : (H, W, 3) linear RGB radiance in Mitsuba's lat-long convention (:mod:`vcsampler.envlight.envmap`).
     count : int >= 1
         The expected number of lights (exact for ``dither``/``independent``, the number of draws for
         ``iid``, the number of regions for ``median_cut``).
@@ -283,11 +274,11 @@ def env_lights(envmap, count, seed=0, *, method: str = "dither", mask=None, impo
         x like the map) for maps up to 512x512 texels, else a tiled 256x256 mask.
     importance : (H, W) array, optional
         Replaces the default importance ``envmap.importance(envmap, blur, clamp)``.
-    blur, clamp : passed to :func:`vcsampler.envmap.importance`.
+    blur, clamp : passed to :func:`vcsampler.envlight.envmap.importance`.
     footprint : bool
         False (default): each light sits at its texel's centre with weight ``L Omega / p``, and the
         expectation is the texel quadrature ``sum_c f(d_c) L_c Omega_c``.  True: each light's direction
-        is drawn inside its texel's bilinear footprint (:func:`vcsampler.envmap.sample_texel_footprint`),
+        is drawn inside its texel's bilinear footprint (:func:`vcsampler.envlight.envmap.sample_texel_footprint`),
         which makes the expectation the integral against the *continuous* radiance of Mitsuba's envmap
         emitter exactly (no texel discretisation bias; shadows of small lights are no longer
         quantised to texel centres).  Not used by ``median_cut``.
@@ -316,7 +307,7 @@ def dither_lights(envmap, count, seed=0, *, mask=None, importance=None, blur=0.0
                   footprint: bool = False) -> LightSet:
     """The dither-array light set (see :func:`env_lights` and the module docstring)."""
     img, omega, imp = _prepare(envmap, importance, blur, clamp)
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     p = inclusion_probabilities(imp, count)
     ranks = _mask_ranks(mask, img.shape[:2])
     rng = np.random.default_rng(seed)
@@ -329,7 +320,7 @@ def independent_lights(envmap, count, seed=0, *, importance=None, blur=0.0, clam
                        footprint: bool = False) -> LightSet:
     """Baseline: each texel taken independently with the same probabilities ``p_c`` (Poisson sampling)."""
     img, omega, imp = _prepare(envmap, importance, blur, clamp)
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     p = inclusion_probabilities(imp, count)
     rng = np.random.default_rng(seed)
     sel = rng.random(p.shape) < p
@@ -345,7 +336,7 @@ def iid_lights(envmap, count, seed=0, *, importance=None, blur=0.0, clamp=None,
     ``footprint`` every draw gets its own direction in the texel's footprint (so no merging).
     """
     img, omega, imp = _prepare(envmap, importance, blur, clamp)
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     count = _check_count(count)
     q = imp.ravel() / imp.sum()
     cdf = np.cumsum(q)
@@ -459,8 +450,7 @@ def draw_lights(envmap, lights: LightSet, width: int = 1024, exposure: float | N
     """
     img = _em.check_envmap(envmap)
     h, w = img.shape[:2]
-    if isinstance(width, (bool, np.bool_)) or not isinstance(width, numbers.Integral) or width < 16:
-        raise ValueError(f"width must be an integer >= 16, got {width!r}")
+    width = check_int(width, "width", 16)
     out_h = max(8, int(round(width * h / w)))
     ys = np.clip(np.round((np.arange(out_h) + 0.5) / out_h * (h - 1)).astype(int), 0, h - 1)
     xs = np.clip(((np.arange(width) + 0.5) / width * w).astype(int), 0, w - 1)
@@ -490,16 +480,3 @@ def draw_lights(envmap, lights: LightSet, width: int = 1024, exposure: float | N
             core = dist <= rad
             pic[iy[core], ix[core]] = (200, 20, 20)
     return pic
-
-
-def write_png(path, pixels) -> Path:
-    """Write a ``uint8 (h, w, 3)`` image as PNG, atomically."""
-    from .mask import _atomic_write
-    path = Path(path)
-    if path.suffix.lower() != ".png":
-        raise ValueError(f"picture path must end in .png, got {path.name!r}")
-    import matplotlib
-    matplotlib.use("Agg", force=False)
-    import matplotlib.image as mpimg
-    _atomic_write(path, lambda tmp: mpimg.imsave(tmp, np.asarray(pixels), format="png"))
-    return path

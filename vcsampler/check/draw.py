@@ -3,7 +3,7 @@
 :func:`check_sampler` loads a sampler (a plugin name or a Mitsuba dict, built-in or ours), draws the
 first ``dims`` dimensions for a ``width x height`` film at ``spp`` samples per pixel over ``seeds``
 seeds, checks the sampler's contract (same seed -> same bits, ``clone()`` reproduces, re-seeding
-compiles no new kernel) and hands the values to :func:`vcsampler.check.run_battery`.
+compiles no new kernel) and hands the values to :func:`vcsampler.check.battery.run_battery`.
 
 Drawing as Mitsuba 3.9's ``SamplingIntegrator::render`` does in a wavefront variant, one pass:
 ``sampler.set_samples_per_wavefront(spp)`` then ``sampler.seed(seed, width * height * spp)``, after
@@ -17,12 +17,14 @@ really use, reported by the ``sample-count`` row.
 from __future__ import annotations
 
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
-from . import check
-from .check import FAIL, INFO, PASS, BatteryReport, TestResult
+from ..samplers import PLUGINS
+from ..validation import check_int
+from ..variants import variant
+from .battery import ALPHA, FAIL, INFO, PASS, BatteryReport, TestResult, run_battery
 
 #: sizes of the successive sampler calls (1 = next_1d, 2 = next_2d); repeated as needed.  Camera ray
 #: (pixel 2D, aperture 2D, time 1D, wavelength 1D), then two bounces of (emitter 2D, BSDF 2D, RR 1D,
@@ -34,8 +36,7 @@ MAX_LANES = 1 << 24
 
 def draw_pattern(dims: int, base: Sequence[int] = DEFAULT_PATTERN) -> tuple[int, ...]:
     """The call sizes that produce exactly ``dims`` dimensions: ``base`` repeated, the last call cut to 1D."""
-    if not isinstance(dims, (int, np.integer)) or dims < 1:
-        raise ValueError(f"dims: must be an integer >= 1, got {dims!r}")
+    check_int(dims, "dims", 1)
     if not base or any(b not in (1, 2) for b in base):
         raise ValueError(f"pattern: call sizes must be 1 or 2, got {tuple(base)!r}")
     out, total, i = [], 0, 0
@@ -45,14 +46,6 @@ def draw_pattern(dims: int, base: Sequence[int] = DEFAULT_PATTERN) -> tuple[int,
         total += size
         i += 1
     return tuple(out)
-
-
-def _our_plugins() -> set[str]:
-    try:
-        from .samplers import _factories
-        return set(_factories())
-    except Exception:  # pragma: no cover - plugins missing
-        return set()
 
 
 def sampler_dict(spec: str | dict, spp: int, width: int, height: int) -> dict:
@@ -70,7 +63,7 @@ def sampler_dict(spec: str | dict, spp: int, width: int, height: int) -> dict:
     else:
         raise ValueError(f"sampler: expected a plugin name or a Mitsuba dict with a 'type', got {spec!r}")
     d["sample_count"] = int(spp)
-    if d["type"] in _our_plugins():
+    if d["type"] in PLUGINS:
         d["film_width"], d["film_height"] = int(width), int(height)
     return d
 
@@ -79,13 +72,11 @@ def load_sampler(spec: str | dict, spp: int, width: int, height: int):
     """Load the sampler (registering our plugins first); raises ValueError for an unknown plugin."""
     import mitsuba as mi
 
-    from .variants import variant
+    from ..samplers import register
     name = variant()
     if not (name.startswith("llvm_") or name.startswith("cuda_")):
         raise RuntimeError(f"vcsampler check draws wavefronts and needs an llvm_* or cuda_* variant, not {name!r}")
-    if _our_plugins():
-        from .samplers import register
-        register()
+    register()
     d = sampler_dict(spec, spp, width, height)
     try:
         return mi.load_dict(d)
@@ -194,22 +185,21 @@ def _contract_tests(sampler, seeds, width, height, spp, pattern, samples, kernel
 
 def _validate_ints(**kw):
     for pname, (v, lo) in kw.items():
-        if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < lo:
-            raise ValueError(f"{pname}: must be an integer >= {lo}, got {v!r}")
+        check_int(v, pname, lo)
 
 
 def check_sampler(sampler: str | dict = "independent", spp: int = DEFAULT_SPP, dims: int = DEFAULT_DIMS,
                   seeds: int = DEFAULT_SEEDS, width: int = DEFAULT_WIDTH, height: int = DEFAULT_HEIGHT, *,
-                  pattern: Sequence[int] | None = None, first_seed: int = 0, alpha: float = check.ALPHA,
+                  pattern: Sequence[int] | None = None, first_seed: int = 0, alpha: float = ALPHA,
                   expect_neighbours: str | None = None, name: str | None = None) -> BatteryReport:
-    """Run the whole battery on one sampler; returns a :class:`vcsampler.check.BatteryReport`.
+    """Run the whole battery on one sampler; returns a :class:`~vcsampler.check.battery.BatteryReport`.
 
     ``sampler``: a plugin name (``"stratified"``, ``"vcsampler"``, ...) or a Mitsuba dict;
     ``spp`` samples per pixel (the sampler may round it: the count it uses is tested), ``dims`` the
     number of dimensions drawn (calls in ``pattern``, default :data:`DEFAULT_PATTERN`), ``seeds`` the
     number of seeds ``first_seed, first_seed + 1, ...``, on a ``width x height`` film.  The neighbour
     test draws a second sampler at 1 spp.
-    ``expect_neighbours``: ``None``, ``"white"`` or ``"blue"`` (see :func:`vcsampler.check.run_battery`).
+    ``expect_neighbours``: ``None``, ``"white"`` or ``"blue"`` (see :func:`~vcsampler.check.battery.run_battery`).
     ``name``: label of the sampler in the report (default: its plugin type).
     """
     _validate_ints(spp=(spp, 1), width=(width, 1), height=(height, 1))
@@ -232,7 +222,7 @@ def check_sampler(sampler: str | dict = "independent", spp: int = DEFAULT_SPP, d
 def check_sampler_object(smp, spp: int, dims: int = DEFAULT_DIMS, seeds: int = DEFAULT_SEEDS,
                          width: int = DEFAULT_WIDTH, height: int = DEFAULT_HEIGHT, *,
                          pattern: Sequence[int] | None = None, first_seed: int = 0,
-                         alpha: float = check.ALPHA, expect_neighbours: str | None = None,
+                         alpha: float = ALPHA, expect_neighbours: str | None = None,
                          name: str = "sampler", neighbour_sampler=None) -> BatteryReport:
     """:func:`check_sampler` for a sampler object already loaded (anything with Mitsuba's sampler API:
     ``sample_count``, ``set_samples_per_wavefront``, ``seed``, ``next_1d``, ``next_2d``, ``clone``).
@@ -249,9 +239,9 @@ def check_sampler_object(smp, spp: int, dims: int = DEFAULT_DIMS, seeds: int = D
     if width * height * used > MAX_LANES:
         raise ValueError(f"width*height*spp: {width}*{height}*{used} lanes exceed {MAX_LANES}")
     seed_list = [first_seed + k for k in range(seeds)]
-    t1 = time.perf_counter()
+    t_start = time.perf_counter()
     samples, kernels = draw_samples(smp, seed_list, width, height, used, pat, track_kernels=True)
-    t2 = time.perf_counter()
+    t_drawn = time.perf_counter()
     extra = _contract_tests(smp, seed_list, width, height, used, pat, samples, kernels)
     extra.append(TestResult("sample-count", f"requested {spp}", INFO, "used", used, in_family=False,
                             note="" if used == spp else f"the sampler rounds {spp} to {used}"))
@@ -261,13 +251,14 @@ def check_sampler_object(smp, spp: int, dims: int = DEFAULT_DIMS, seeds: int = D
         used1 = int(neighbour_sampler.sample_count())
         nb_all, _ = draw_samples(neighbour_sampler, seed_list, width, height, used1, pat)
         nb = nb_all[:, ::used1, :]
-    t3 = time.perf_counter()
-    results = check.run_battery(samples, width, height, used, pattern=pat, neighbour_samples=nb,
+    t_contract = time.perf_counter()
+    results = run_battery(samples, width, height, used, pattern=pat, neighbour_samples=nb,
                                 expect_neighbours=expect_neighbours, alpha=alpha, extra=extra)
-    t4 = time.perf_counter()
+    t_end = time.perf_counter()
     params = {"sampler": name, "width": width, "height": height, "spp": used, "spp_requested": spp,
               "dims": dims, "seeds": seeds, "first_seed": first_seed, "pattern": list(pat)}
-    timings = {"draw": t2 - t1, "contract+1spp": t3 - t2, "statistics": t4 - t3, "total": t4 - t1}
+    timings = {"draw": t_drawn - t_start, "contract+1spp": t_contract - t_drawn, "statistics": t_end - t_contract,
+               "total": t_end - t_start}
     return BatteryReport(name, results, params, alpha, timings)
 
 

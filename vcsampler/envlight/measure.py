@@ -1,4 +1,4 @@
-"""Measuring dither-array environment light sets against the baselines (issue 6): the library behind
+"""Measuring dither-array environment light sets against the baselines: the library behind
 ``eval/envlights.py`` and the harness report's environment-lighting section.
 
 For each map (the harness's ``envmap`` scene sky, and a harder HDR sky with a tiny, very bright sun),
@@ -12,13 +12,14 @@ and docs/envlight.md.  :func:`run_measurements` runs it all and returns JSON-abl
 """
 from __future__ import annotations
 
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-from . import envlight, envmap
+from ..harness import scenes
+from ..harness.metrics import error_image, mse
+from ..variants import variant
+from . import envmap, lights
 
 COUNTS = (16, 64, 256, 1024)
 
@@ -30,7 +31,6 @@ def harness_sky() -> np.ndarray:
     """The sky of the harness's ``envmap`` scene (``harness.scenes.envmap_path``)."""
     import tempfile
 
-    from vcsampler.harness import scenes
     with tempfile.TemporaryDirectory() as tmp:
         return envmap.read_envmap(scenes.envmap_path(tmp))
 
@@ -45,7 +45,6 @@ def scene_without_sky(size: int):
     """The harness ``envmap`` scene's geometry and camera, without its sky and integrator."""
     import tempfile
 
-    from vcsampler.harness import scenes
     with tempfile.TemporaryDirectory() as tmp:
         d = scenes.scene_dict("envmap", size, {"type": "independent", "sample_count": 1}, tmp)
     d.pop("sky")
@@ -61,8 +60,8 @@ class Shader:
     """Primary hits of one ray per pixel centre, and exact shading with directional lights."""
 
     def __init__(self, scene_dict: dict, chunk_lanes: int = 1 << 22):
-        import mitsuba as mi
         import drjit as dr
+        import mitsuba as mi
         self.mi, self.dr = mi, dr
         self.scene_dict = dict(scene_dict)
         self.scene = mi.load_dict(self.scene_dict)
@@ -180,7 +179,7 @@ class Shader:
 # measurement
 
 def rmse(img, ref) -> float:
-    from vcsampler.harness.metrics import error_image, mse
+    """Root mean squared luminance error (the harness's :func:`~vcsampler.harness.metrics.mse`)."""
     return float(np.sqrt(mse(error_image(img, ref))))
 
 
@@ -224,8 +223,8 @@ def measure_map(name, img, shader, counts, seeds, mc_spp, log):
     ref = 0.5 * (ra + rb)
     t_ref = time.perf_counter() - t0
     ref_noise = rmse(ra, rb) / 2.0            # std. error of the mean of two independent draws
-    log(f"[{name}] reference (every texel, 2 footprint draws, bright texels split) in {t_ref:.1f} s; its noise (RMSE) ~ {ref_noise:.3g}; "
-        f"mean luminance {float(np.mean(ref @ envmap.LUMINANCE_WEIGHTS)):.4g}")
+    log(f"[{name}] reference (every texel, 2 footprint draws, bright texels split) in {t_ref:.1f} s; "
+        f"its noise (RMSE) ~ {ref_noise:.3g}; mean luminance {float(np.mean(ref @ envmap.LUMINANCE_WEIGHTS)):.4g}")
     t0 = time.perf_counter()
     mc, ma, mb = shader.reference(img, mc_spp)
     t_mc = time.perf_counter() - t0
@@ -247,7 +246,7 @@ def measure_map(name, img, shader, counts, seeds, mc_spp, log):
             errs_ref, errs_quad, times, nlights = [], [], [], []
             acc = None
             for s in sds:
-                ls = envlight.env_lights(img, count, seed=s, method=method, footprint=fp)
+                ls = lights.env_lights(img, count, seed=s, method=method, footprint=fp)
                 t0 = time.perf_counter()
                 im = shader.shade(ls.directions, ls.weights)
                 times.append(time.perf_counter() - t0)
@@ -291,7 +290,7 @@ def unbiasedness(name, img, shader, count: int, ks, log, quad=None, ref=None) ->
         acc, mses, k_done = None, [], 0
         for k in ks:
             for s in range(k_done, k):
-                ls = envlight.env_lights(img, count, seed=s, footprint=fp)
+                ls = lights.env_lights(img, count, seed=s, footprint=fp)
                 im = shader.shade(ls.directions, ls.weights)
                 acc = im if acc is None else acc + im
                 mses.append(rmse(im, target) ** 2)
@@ -306,7 +305,7 @@ def unbiasedness(name, img, shader, count: int, ks, log, quad=None, ref=None) ->
 
 def markdown(results, meta) -> str:
     labels = [v[0] for v in VARIANTS]
-    out = ["### Environment light sets (issue 6)", "",
+    out = ["### Environment light sets: RMSE of the lighting against the map", "",
            f"`eval/envlights.py` ({meta['args']}). Scene: {meta['scene']}, {meta['size']}x{meta['size']} px, "
            f"one primary ray per pixel centre, each light shaded exactly (shadow ray + BSDF), so an image's "
            f"error is its light set's alone. Random methods: mean over {meta['seeds']} seeds. Variant "
@@ -361,39 +360,6 @@ def markdown(results, meta) -> str:
     return "\n".join(out)
 
 
-def harness_convergence(size: int, spp, seeds: int, ref_spp: int, cache: Path, log) -> str:
-    """The harness's convergence numbers for its ``envmap`` scene (emitter sampling through Mitsuba's
-    envmap warp, 2D samples from each sampler): mean MSE over seeds per sampler and spp, as markdown."""
-    from vcsampler.harness import entries, runner
-    entries._register_project_samplers()
-    samplers = tuple(entries.default_entries())
-    cfg = runner.EvalConfig(scenes=("envmap",), samplers=samplers, spp=tuple(spp), seeds=seeds, size=size,
-                            ref_spp=ref_spp, out=str(cache / "out"), cache=str(cache), progress=False)
-    t0 = time.perf_counter()
-    data = runner.run(cfg)
-    log(f"harness envmap scene: {len(data['records'])} renders in {time.perf_counter() - t0:.1f} s")
-    table: dict = {}
-    for r in data["records"]:
-        table.setdefault(r["sampler"], {}).setdefault(r["spp"], []).append(r["mse"])
-    counts = sorted({n for v in table.values() for n in v})
-    out = [f"Harness `envmap` scene ({size}x{size}, Mitsuba `direct` integrator, one envmap emitter sample + "
-           f"one BSDF sample per spp, reference {ref_spp} spp): mean MSE over {seeds} seeds "
-           "(ratio to `independent` in brackets).", "",
-           "| sampler | " + " | ".join(f"{n} spp" for n in counts) + " |", "|---|" + "---:|" * len(counts)]
-    base = table.get("independent", {})
-    for name, row in table.items():
-        cells = []
-        for n in counts:
-            if n not in row:
-                cells.append("-")
-                continue
-            m = float(np.mean(row[n]))
-            ratio = f" ({m / float(np.mean(base[n])):.2f})" if n in base else ""
-            cells.append(f"{m:.3g}{ratio}")
-        out.append(f"| {name} | " + " | ".join(cells) + " |")
-    return "\n".join(out) + "\n"
-
-
 # --------------------------------------------------------------------------------------------------
 # one whole measurement run, and its summary for the harness report
 
@@ -402,7 +368,8 @@ MAPS = {"harness_sky": harness_sky, "hdr_sun": hdr_sun_sky}
 #: of the Mitsuba cross-check render, and the K of the unbiasedness run
 FULL = {"size": 96, "seeds": 16, "mc_spp": 2048, "counts": COUNTS, "unbiased_ks": (16, 64, 256)}
 QUICK = {"size": 48, "seeds": 4, "mc_spp": 256, "counts": COUNTS, "unbiased_ks": (4, 16)}
-TARGET_RATIO, TARGET_COUNT = 1.3, 256
+#: the dither-array advantage the measurement checks: RMSE this much lower at this many lights
+ADVANTAGE_RATIO, ADVANTAGE_COUNT = 1.3, 256
 
 
 def run_measurements(size: int, seeds: int, mc_spp: int, counts=COUNTS, maps=tuple(MAPS),
@@ -412,7 +379,6 @@ def run_measurements(size: int, seeds: int, mc_spp: int, counts=COUNTS, maps=tup
     ``results``: one dict per map (:func:`measure_map` without its images); ``meta``: the run's
     settings, the unbiasedness rows (on the first map, at 256 lights or the first count, for the K in
     ``unbiased_ks``; none when it is ``None`` or empty) and the total time.  Selects the variant."""
-    import vcsampler
     for pname, v, lo in (("size", size, 8), ("seeds", seeds, 2), ("mc_spp", mc_spp, 2)):
         if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < lo:
             raise ValueError(f"{pname} must be an integer >= {lo}, got {v!r}")
@@ -424,7 +390,7 @@ def run_measurements(size: int, seeds: int, mc_spp: int, counts=COUNTS, maps=tup
         if m not in MAPS:
             raise ValueError(f"maps must be among {sorted(MAPS)}, got {m!r}")
     log = log or (lambda s: None)
-    var = vcsampler.variant()
+    var = variant()
     sd, source = scene_without_sky(size)
     shader = Shader(sd)
     log(f"variant {var}; scene: {source}; {size}x{size}; seeds {seeds}; Mitsuba cross-check {mc_spp} spp")
@@ -451,25 +417,27 @@ def ratios(results) -> list[dict]:
     return out
 
 
-def target_met(results) -> dict:
-    """Issue 6's target on each map: dither at least 1.3x below iid and independent at 256 lights and
-    lower than both at every count.  ``{map: {"at_256": bool or None, "every_count": bool}}``."""
+def advantage_met(results) -> dict:
+    """Does the dither set beat the baselines on each map: RMSE at least :data:`ADVANTAGE_RATIO` (1.3x)
+    below iid and independent at :data:`ADVANTAGE_COUNT` (256) lights, and lower than both at every count?
+
+    Returns ``{map: {"at_256": bool or None (no such row), "every_count": bool}}``."""
     out = {}
     for res in results:
-        rs = [r for r in ratios([res])]
-        at = [r for r in rs if r["count"] == TARGET_COUNT]
+        rs = ratios([res])
+        at = [r for r in rs if r["count"] == ADVANTAGE_COUNT]
         out[res["map"]] = {
-            "at_256": (min(at[0]["iid_ratio"], at[0]["independent_ratio"]) >= TARGET_RATIO) if at else None,
+            "at_256": (min(at[0]["iid_ratio"], at[0]["independent_ratio"]) >= ADVANTAGE_RATIO) if at else None,
             "every_count": all(r["iid_ratio"] > 1 and r["independent_ratio"] > 1 for r in rs)}
     return out
 
 
 def summary_markdown(results, meta, heading: str = "##") -> str:
     """The harness report's environment-lighting section: RMSE table (methods x counts x maps), the
-    ratios dither vs iid and vs independent at each count, and the target line."""
+    ratios dither vs iid and vs independent at each count, and the line of :func:`advantage_met`."""
     labels = [v[0] for v in VARIANTS]
-    out = [f"{heading} Environment lighting: dither-array light sets (issue 6)", "",
-           f"`vcsampler.envlight_eval` (as `eval/envlights.py`): the harness's `envmap` scene without its "
+    out = [f"{heading} Environment lighting: RMSE of dither-array light sets and baselines", "",
+           f"`vcsampler.envlight.measure` (as `eval/envlights.py`): the harness's `envmap` scene without its "
            f"sky ({meta['size']}x{meta['size']} px, one primary ray per pixel centre), lit by N directional "
            "lights chosen from the map, every light shaded exactly (shadow ray + BSDF), so an image's "
            "error is its light set's alone. RMSE of the luminance error against the map itself (every "
@@ -495,15 +463,15 @@ def summary_markdown(results, meta, heading: str = "##") -> str:
             out.append(f"| {res['map']} | {c} | " + " | ".join(cells) +
                        f" | {q['iid_ratio']:.2f} | {q['independent_ratio']:.2f} |")
     out.append("")
-    met = target_met(results)
+    met = advantage_met(results)
     for res in results:
         m = met[res["map"]]
-        at = rat.get((res["map"], TARGET_COUNT))
+        at = rat.get((res["map"], ADVANTAGE_COUNT))
         at_txt = ("no 256-light row in this run" if at is None else
                   f"{at['iid_ratio']:.2f}x (iid) and {at['independent_ratio']:.2f}x (independent) at "
-                  f"{TARGET_COUNT} lights: {'met' if m['at_256'] else '**not met**'}")
-        out.append(f"Target on `{res['map']}` (dither RMSE at least {TARGET_RATIO}x below iid and independent at "
-                   f"{TARGET_COUNT} lights, lower at every count): {at_txt}; lower at every count: "
+                  f"{ADVANTAGE_COUNT} lights: {'met' if m['at_256'] else '**not met**'}")
+        out.append(f"Dither-array advantage on `{res['map']}` (RMSE at least {ADVANTAGE_RATIO}x below iid and "
+                   f"independent at {ADVANTAGE_COUNT} lights, lower at every count): {at_txt}; lower at every count: "
                    f"{'yes' if m['every_count'] else '**no**'}. Reference noise {res['reference_noise_rmse']:.3g}; "
                    f"texel quadrature vs reference {res['quadrature_rmse_ref']:.3g} (the floor of texel-centre "
                    f"sets); Mitsuba envmap MIS render ({res['mc_spp']} spp) vs reference {res['mc_rmse_ref']:.3g} "
