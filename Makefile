@@ -3,14 +3,17 @@
 PY := .venv/bin/python
 OUT ?= out
 
-.PHONY: demo test setup bench clean
+.PHONY: demo test lint setup bench clean
 
 demo: setup
 	$(PY) -m vcsampler mask --size 128 --sigma 1.5 --seed 0 -o $(OUT)/mask.exr --plot
-	@if [ -f vcsampler/commands/evaluate.py ]; then $(PY) -m vcsampler eval --quick -o $(OUT)/eval; fi
+	$(PY) -m vcsampler eval --quick -o $(OUT)/eval
 
-test: setup
+test: setup lint
 	$(PY) -m pytest
+
+lint: setup
+	$(PY) -m ruff check .
 
 setup:
 	@bash scripts/setup.sh
