@@ -80,15 +80,15 @@ def main(argv=None):
 
     void_and_cluster(16)  # warm-up: load / compile the numba kernels
     rows = []
-    print(f"{'case':<28}{'wall s':>10}{'cpu s':>10}{'target s':>10}  verdict")
+    print(f"{'case':<28}{'wall s':>10}{'cpu s':>10}{'budget s':>10}  verdict")
     cases = [((128, 128), 1.5, 0.05, args.repeat), ((512, 512), 1.5, 1.0, args.repeat)]
     if not args.skip_wide:
         cases.append(((512, 512), 24.0, 20.0, 1))
-    for shape, sigma, target, rep in cases:
+    for shape, sigma, budget, rep in cases:
         wall, cpu, ranks = timed(lambda shape=shape, sigma=sigma: void_and_cluster(shape, sigma, 0), rep)
         assert is_permutation(ranks)
-        ok = "met" if wall <= target else "MISSED"
-        print(f"{f'fast {shape[0]}x{shape[1]} sigma={sigma:g}':<28}{wall:>10.3f}{cpu:>10.3f}{target:>10.2f}  {ok}")
+        ok = "met" if wall <= budget else "MISSED"
+        print(f"{f'fast {shape[0]}x{shape[1]} sigma={sigma:g}':<28}{wall:>10.3f}{cpu:>10.3f}{budget:>10.2f}  {ok}")
         rows.append((shape, sigma, wall))
     print()
     print(f"{'reference vs fast':<28}{'fft s':>10}{'fast s':>10}{'ratio':>10}")

@@ -126,11 +126,11 @@ def test_reference_batch_error_estimate():
 
 def test_entries_parse():
     assert entries.parse_entry("independent") == ("independent", {})
-    assert entries.parse_entry("vcsampler:pattern=mask,mask_size=64,sigma=1.9,x=true") == (
-        "vcsampler", {"pattern": "mask", "mask_size": 64, "sigma": 1.9, "x": True})
-    assert entries.sampler_dict("vcsampler:pattern=mask", 16) == {"type": "vcsampler", "sample_count": 16,
-                                                                   "pattern": "mask"}
-    assert entries.slug("vcsampler:pattern=mask,mask_size=64") == "vcsampler__pattern=mask_mask_size=64"
+    assert entries.parse_entry("vcsampler:pattern=net,mask_size=64,sigma=1.9,x=true") == (
+        "vcsampler", {"pattern": "net", "mask_size": 64, "sigma": 1.9, "x": True})
+    assert entries.sampler_dict("vcsampler:pattern=net", 16) == {"type": "vcsampler", "sample_count": 16,
+                                                                   "pattern": "net"}
+    assert entries.slug("vcsampler:pattern=net,mask_size=64") == "vcsampler__pattern=net_mask_size=64"
     for bad in ("", "9x", "vc:pattern", "vc:=3", "vc:sample_count=4"):
         with pytest.raises(ValueError):
             entries.parse_entry(bad)
@@ -138,8 +138,8 @@ def test_entries_parse():
 
 def test_cli_entry_list_splitting():
     from vcsampler.cli.evaluate import _int_list, _names
-    assert _names("independent,vcsampler:pattern=mask,mask_size=64,zsobol") == [
-        "independent", "vcsampler:pattern=mask,mask_size=64", "zsobol"]
+    assert _names("independent,vcsampler:pattern=net,mask_size=64,zsobol") == [
+        "independent", "vcsampler:pattern=net,mask_size=64", "zsobol"]
     assert _names("vcsampler:sigma=1.9,vcsampler:mask_size=64") == ["vcsampler:sigma=1.9", "vcsampler:mask_size=64"]
     assert _int_list("1,4, 16") == [1, 4, 16]
     with pytest.raises(ValueError, match="--spp"):
