@@ -121,6 +121,8 @@ CORE = ("vcsampler.io", "vcsampler.validation", "vcsampler.masks", "vcsampler.po
 
 
 def test_the_math_core_never_imports_the_mitsuba_glue():
+    """... nor Mitsuba, but for ``mi.Bitmap`` in the two functions of :mod:`vcsampler.io` that read and
+    write the image formats OpenEXR cannot (Radiance HDR, PFM)."""
     core = {m for m in MODULES if m.startswith(CORE)}
     for m in sorted(core):
         reach, todo = set(), [m]
@@ -133,6 +135,9 @@ def test_the_math_core_never_imports_the_mitsuba_glue():
                          and n not in {"vcsampler.envlight", "vcsampler.check"})
         assert not outside, f"{m} reaches {outside}"
         tree = ast.parse(MODULES[m].read_text())
+        if m == "vcsampler.io":  # mi.Bitmap reads and writes .hdr / .pfm: imported in those functions only
+            tree = ast.Module(body=[n for n in tree.body if not isinstance(n, ast.FunctionDef)
+                                    or n.name not in ("read_rgb_image", "write_rgb_image")], type_ignores=[])
         names = {a.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import) for a in node.names}
         names |= {node.module.split(".")[0] for node in ast.walk(tree)
                   if isinstance(node, ast.ImportFrom) and node.module and not node.level}

@@ -9,8 +9,12 @@ the old file (or none).
 * :func:`atomic_write`, :func:`write_text`, :func:`write_npy` -- atomic writes.
 * :func:`cache_dir` -- ``$VCSAMPLER_CACHE`` or ``~/.cache/vcsampler``: masks, best-candidate sets,
   anything expensive that is generated once.
-* :func:`read_rgb_exr`, :func:`write_rgb_exr` -- float32 RGB OpenEXR images (environment maps,
-  references); :func:`write_png` (``uint8`` pictures) and :func:`save_figure` (matplotlib figures).
+* :func:`check_output`, :func:`check_output_dir` -- is an output path writable?  Asked before any
+  long work, so that a bad path fails at once and nothing is half-written.
+* :func:`read_rgb_image`, :func:`write_rgb_image` -- the one reader and writer of linear RGB images
+  (environment maps, references): OpenEXR through the ``OpenEXR`` package (:func:`read_rgb_exr`,
+  :func:`write_rgb_exr`), Radiance HDR and PFM through Mitsuba's ``mi.Bitmap`` (imported only for
+  those two formats); :func:`write_png` (``uint8`` pictures) and :func:`save_figure` (matplotlib figures).
   The rank masks' own OpenEXR layout (one ``UINT`` channel) is in :mod:`vcsampler.masks.rankmask`.
 """
 from __future__ import annotations
@@ -21,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_write", "write_text", "write_npy", "cache_dir", "read_rgb_exr", "write_rgb_exr",
-           "write_png", "save_figure"]
+__all__ = ["atomic_write", "check_output", "check_output_dir", "write_text", "write_npy", "cache_dir",
+           "read_rgb_image", "write_rgb_image", "read_rgb_exr", "write_rgb_exr", "write_png", "save_figure"]
 
 
 def _umask() -> int:
@@ -39,28 +43,78 @@ def _umask() -> int:
     return mask
 
 
+def _about(path: Path, exc: OSError) -> OSError:
+    """``exc`` re-addressed to ``path`` (the file the caller asked for, not a temporary one)."""
+    if exc.errno is None:
+        return exc
+    return type(exc)(exc.errno, exc.strerror, str(path))
+
+
 def atomic_write(path, write) -> Path:
     """Call ``write(tmp_path)`` for a temporary file beside ``path``, then rename it into place.
 
     The temporary file is created in the target folder (created if missing), so the rename is atomic;
     before the rename it gets mode ``0o666 & ~umask``, the mode of a file made by ``open(path, "w")``.
-    On any error the temporary file is removed and the error re-raised.  Returns ``path``.
+    On any error the temporary file is removed and the error re-raised; an ``OSError`` names ``path``
+    (never the temporary file).  Returns ``path``.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent)
+    except OSError as exc:
+        raise _about(path, exc) from None
     os.close(fd)
     try:
         write(tmp)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if isinstance(exc, OSError):
+            raise _about(path, exc) from exc
         raise
     return path
+
+
+def _check_creatable(folder: Path, p: Path, name: str) -> None:
+    """The nearest existing folder at or above ``folder`` is a folder this process may write in."""
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise ValueError(f"{name} {str(p)!r} cannot be written: {str(folder)!r} is not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"{name} {str(p)!r} cannot be written: no permission to write in {str(folder)!r}")
+
+
+def check_output(path, name: str = "output", suffixes: tuple[str, ...] | None = None) -> Path:
+    """``path`` as a :class:`~pathlib.Path` once it is known that a file can be written there.
+
+    Checked before any long work, so that a bad output path fails at once: ``ValueError`` naming
+    ``name`` when the suffix is not one of ``suffixes`` (lower case, with the dot), when ``path`` is
+    a folder, or when its folder cannot be created or written (a file in the way, no permission).
+    Creates nothing.
+    """
+    p = Path(path)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        allowed = suffixes[0] if len(suffixes) == 1 else f"{', '.join(suffixes[:-1])} or {suffixes[-1]}"
+        raise ValueError(f"{name} must end in {allowed}, got {p.name!r}")
+    if p.is_dir():
+        raise ValueError(f"{name} {str(p)!r} is a folder, not a file")
+    _check_creatable(p.parent, p, name)
+    return p
+
+
+def check_output_dir(path, name: str = "output folder") -> Path:
+    """``path`` as a :class:`~pathlib.Path` once it is known that it is, or can be made, a writable folder."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ValueError(f"{name} {str(p)!r} is a file, not a folder")
+    _check_creatable(p, p, name)
+    return p
 
 
 def write_text(path, text: str) -> Path:
@@ -121,6 +175,51 @@ def read_rgb_exr(path, what: str = "image") -> np.ndarray:
     if any(p.ndim != 2 for p in planes) or len({p.shape for p in planes}) != 1:
         raise ValueError(f"{what} {str(path)!r}: R, G, B must be 2D planes of one size")
     return np.stack([p.astype(np.float32) for p in planes], axis=-1)
+
+
+#: the linear RGB image formats read and written by :func:`read_rgb_image` / :func:`write_rgb_image`:
+#: every format Mitsuba's ``envmap`` emitter reads
+RGB_IMAGE_SUFFIXES = (".exr", ".hdr", ".pfm")
+
+
+def _check_rgb_suffix(path: Path, what: str) -> str:
+    suffix = path.suffix.lower()
+    if suffix not in RGB_IMAGE_SUFFIXES:
+        raise ValueError(f"{what} must be OpenEXR (.exr), Radiance HDR (.hdr) or PFM (.pfm), got {path.name!r}")
+    return suffix
+
+
+def read_rgb_image(path, what: str = "image") -> np.ndarray:
+    """A linear RGB image file (``.exr``, ``.hdr`` or ``.pfm``) as ``float32 (H, W, 3)``.
+
+    OpenEXR through :func:`read_rgb_exr` (the ``R``, ``G``, ``B`` channels), Radiance HDR and PFM
+    through Mitsuba's ``mi.Bitmap`` (converted to RGB; a one-channel PFM is grey).  Raises
+    ``FileNotFoundError`` for a missing file and ``ValueError`` naming the file (as ``what``) for any
+    other format or a file that cannot be read.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{what} {str(path)!r} does not exist")
+    if _check_rgb_suffix(path, what) == ".exr":
+        return read_rgb_exr(path, what)
+    import mitsuba as mi
+    try:
+        bitmap = mi.Bitmap(str(path)).convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.Float32, srgb_gamma=False)
+    except Exception as exc:
+        raise ValueError(f"{what} {str(path)!r} is not a readable {path.suffix} file "
+                         f"({' '.join(str(exc).split())})") from None
+    return np.array(bitmap, dtype=np.float32).reshape(bitmap.height(), bitmap.width(), 3)
+
+
+def write_rgb_image(path, img) -> Path:
+    """Write an ``(H, W, 3)`` image as float32 RGB ``.exr`` (:func:`write_rgb_exr`), ``.hdr`` or ``.pfm``
+    (``mi.Bitmap``), atomically."""
+    path = Path(path)
+    if _check_rgb_suffix(path, "image path") == ".exr":
+        return write_rgb_exr(path, img)
+    import mitsuba as mi
+    bitmap = mi.Bitmap(np.ascontiguousarray(np.asarray(img, dtype=np.float32)[..., :3]))
+    return atomic_write(path, lambda tmp: bitmap.write(str(tmp)))
 
 
 def write_png(path, pixels) -> Path:

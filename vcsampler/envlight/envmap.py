@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import read_rgb_exr, write_rgb_exr
+from ..io import RGB_IMAGE_SUFFIXES, read_rgb_image, write_rgb_image
 from ..validation import check_int, check_number, check_seed
 
 #: Rec. 709 / sRGB luminance weights (Mitsuba's ``luminance()``)
@@ -212,22 +212,24 @@ def importance(img, blur: float = 0.0, clamp: float | None = None) -> np.ndarray
 # files
 
 def read_envmap(path) -> np.ndarray:
-    """Read a lat-long RGB OpenEXR file as ``float32 (H, W, 3)``.
+    """Read a lat-long RGB environment map -- OpenEXR (``.exr``), Radiance HDR (``.hdr``) or PFM
+    (``.pfm``), the formats of Mitsuba's ``envmap`` emitter -- as ``float32 (H, W, 3)``.
 
-    The file must have ``R``, ``G`` and ``B`` channels (an ``A`` channel is ignored) of at least 3x2
-    pixels, with finite, non-negative values; anything else raises a ``ValueError`` naming the file.
+    An OpenEXR file must have ``R``, ``G`` and ``B`` channels (an ``A`` channel is ignored); every map
+    must have at least 3x2 pixels with finite, non-negative values; anything else raises a
+    ``ValueError`` naming the file (:func:`vcsampler.io.read_rgb_image`).
     """
-    img = read_rgb_exr(path, "environment map")
+    img = read_rgb_image(path, "environment map")
     return check_envmap(img, name=f"environment map {str(Path(path))!r}")
 
 
 def write_envmap(path, img) -> Path:
-    """Write ``img (H, W, 3)`` as a float32 RGB OpenEXR file, atomically."""
+    """Write ``img (H, W, 3)`` as a float32 RGB ``.exr``, ``.hdr`` or ``.pfm`` file, atomically."""
     arr = check_envmap(img)
     path = Path(path)
-    if path.suffix.lower() != ".exr":
-        raise ValueError(f"environment map path must end in .exr, got {path.name!r}")
-    return write_rgb_exr(path, arr)
+    if path.suffix.lower() not in RGB_IMAGE_SUFFIXES:
+        raise ValueError(f"environment map path must end in {', '.join(RGB_IMAGE_SUFFIXES)}, got {path.name!r}")
+    return write_rgb_image(path, arr)
 
 
 # --------------------------------------------------------------------------------------------------
