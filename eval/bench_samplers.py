@@ -12,6 +12,10 @@ and the ratios side by side.  Run on a quiet machine:
 
     .venv/bin/python eval/bench_samplers.py [--rounds 7] [--warmup 2] [--size 256] [--spp 64]
 
+``--variant`` picks the Mitsuba variant (default: :func:`vcsampler.variant`'s choice); ``--scalar`` is the
+measurement of the ``scalar_rgb`` fallback (a machine without libLLVM >= 17), a 64x64 Cornell box at
+4 spp: ``--variant scalar_rgb --size 64 --spp 4``.
+
 ``--sampling-only`` times the samplers alone (8 x (next_2d + next_1d) over size^2 * spp lanes, no
 rendering); ``--blue-noise`` prints, per sampler, the fraction of the 1-spp error power of a smooth
 integrand (dimensions 0..3, 64x64 pixels) at |k| <= N/8 (white noise: ~0.049).
@@ -32,15 +36,19 @@ def main(argv=None) -> int:
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--samplers", default="independent,vcsampler,bestcandidate,zsobol")
     ap.add_argument("--integrator", default="path")
+    ap.add_argument("--variant", default=None, help="Mitsuba variant (default: vcsampler.variant())")
+    ap.add_argument("--scalar", action="store_true", help="--variant scalar_rgb --size 64 --spp 4")
     ap.add_argument("--sampling-only", action="store_true")
     ap.add_argument("--blue-noise", action="store_true")
     args = ap.parse_args(argv)
+    if args.scalar:
+        args.variant, args.size, args.spp = "scalar_rgb", 64, 4
 
     import drjit as dr
     import mitsuba as mi
 
     import vcsampler
-    variant = vcsampler.variant()
+    variant = vcsampler.variant(args.variant)
     import vcsampler.samplers as vs
     available = set(vs.register()) | {"independent"}
     names = [n for n in args.samplers.split(",") if n in available]

@@ -213,6 +213,40 @@ def test_crop_matches_full_render(mi, vs, position_scene, name):
     assert np.abs(crop - full[2:7, 3:10]).max() < 1e-5
 
 
+@pytest.mark.parametrize("name", SAMPLERS)
+def test_film_changed_after_binding_rebinds_itself(mi, vs, position_scene, name):
+    """The standard Mitsuba workflow -- mi.traverse(scene), change the film, update() -- after binding: the
+    sampler re-reads its film at seed() and renders what a scene loaded at the new size renders
+    (32x32 -> 16x16 at 16 spp keeps a valid lane layout, so without re-binding it renders the old
+    mapping silently)."""
+    scene = vs.load_dict(position_scene(mi, 32, 32, 16, sampler=name, seed=1))
+    params = mi.traverse(scene)
+    params["sensor.film.size"] = [16, 16]
+    params.update()
+    got = _np(mi.render(scene, seed=2))
+    want = _np(mi.render(vs.load_dict(position_scene(mi, 16, 16, 16, sampler=name, seed=1)), seed=2))
+    assert got.shape == want.shape == (16, 16, 3) and np.array_equal(got, want)
+    params["sensor.film.crop_size"] = [7, 5]
+    params["sensor.film.crop_offset"] = [3, 2]
+    params.update()
+    got = _np(mi.render(scene, seed=2))
+    want = _np(mi.render(vs.load_dict(position_scene(mi, 16, 16, 16, sampler=name, seed=1, crop=(3, 2, 7, 5))),
+                         seed=2))
+    assert got.shape == (5, 7, 3) and np.array_equal(got, want)
+
+
+def test_hand_set_film_size_must_match_the_film(mi, vs, position_scene):
+    d = position_scene(mi, 32, 32, 4)
+    d["sensor"]["sampler"].update(film_width=64, film_height=16)
+    with pytest.raises(ValueError, match="film_width=64, film_height=16.*do not match the film.*32x32"):
+        vs.load_dict(d)
+    d["sensor"]["sampler"].update(film_width=32, film_height=32)  # the film's own size is fine
+    assert vs.load_dict(d).sensors()[0].sampler().film_grid.pixel_count == 1024
+    scene = mi.load_dict(position_scene(mi, 32, 32, 4))
+    scene.sensors()[0].sampler().bind_film(vs.FilmGrid(32, 32))  # a bare grid: nothing to re-read
+    assert mi.render(scene).shape == (32, 32, 3)
+
+
 @pytest.mark.parametrize("name,extra", [("zsobol", {}), ("vcsampler", {"pattern": "net", "mask_size": 64})])
 def test_pixel_sets_are_nets(mi, name, extra):
     """zsobol and vcsampler 'net': the 16 samples of each pixel are a (0,4,2)-net in a 2D dimension

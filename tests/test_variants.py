@@ -65,3 +65,38 @@ def test_unknown_variant_is_a_clear_error():
     import vcsampler
     with pytest.raises(ValueError, match="variant"):
         vcsampler.variant("no_such_variant")
+
+
+@pytest.mark.parametrize("order", ["vcsampler first", "mitsuba first"])
+def test_plugins_follow_every_set_variant(order):
+    """``import vcsampler`` then ``mi.set_variant(...)`` (in either import order): the plugins load in the
+    new variant with plain ``mi.load_dict``, in every variant set later too."""
+    imports = "import vcsampler\nimport mitsuba as mi" if order == "vcsampler first" else \
+        "import mitsuba as mi\nimport vcsampler"
+    code = imports + textwrap.dedent("""
+        for v in ("scalar_rgb", "scalar_spectral", "scalar_rgb"):
+            mi.set_variant(v)
+            s = mi.load_dict({"type": "zsobol", "sample_count": 4, "film_width": 2, "film_height": 2})
+            print(v, type(s).__name__, mi.variant())
+    """)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["scalar_rgb", "ZSobolSampler", "scalar_rgb", "scalar_spectral", "ZSobolSampler",
+                                "scalar_spectral", "scalar_rgb", "ZSobolSampler", "scalar_rgb"]
+
+
+def test_unknown_plugin_error_says_how_to_register():
+    from vcsampler.samplers import mitsuba_error
+    exc = RuntimeError('[parser.cpp:1718] At string (line 4, col 6): failed to instantiate sampler plugin of '
+                       'type "vcsampler": [PluginManager] Plugin "vcsampler" not found!')
+    msg = mitsuba_error(exc)
+    assert msg.startswith("At string (line 4, col 6)") and "vcsampler.register()" in msg and "vcsampler render" in msg
+    assert "register" not in mitsuba_error(RuntimeError('[PluginManager] Plugin "nosuch" not found!'))
+    inner = ValueError("vcsampler: property 'pattern' must be one of 'lattice', 'net', got 'x'")
+    try:
+        try:
+            raise inner
+        except ValueError as e:
+            raise RuntimeError("drjit.custom(...): error while performing a custom operation") from e
+    except RuntimeError as outer:
+        assert mitsuba_error(outer) == str(inner)

@@ -21,7 +21,8 @@ The module paths of version 0.1.0 still import, as aliases of their new homes (:
 ``vcsampler.mask`` is ``vcsampler.masks``, ``vcsampler.pointsets`` is ``vcsampler.points``, and so on.
 
 Importing the package registers the sampler plugins with Mitsuba when a Mitsuba variant is already
-active (``vcsampler.register()`` does it after a later ``mi.set_variant``).
+active, and has Mitsuba register them in every variant set later (``mi.set_variant``, whether
+``mitsuba`` is imported before or after ``vcsampler``); ``vcsampler.register()`` does it by hand.
 """
 from __future__ import annotations
 
@@ -104,10 +105,47 @@ def __dir__():
     return sorted(set(globals()) | set(_LAZY))
 
 
+def _variant_changed(old, new) -> None:
+    """Mitsuba's variant callback: register the sampler plugins in the variant just set."""
+    if new is not None:
+        importlib.import_module(".samplers", __name__)._on_variant_change(old, new)
+
+
+def _hook_mitsuba(mi) -> None:
+    """Ask Mitsuba to call :func:`_variant_changed` after every ``mi.set_variant`` (idempotent)."""
+    try:
+        mi.detail.add_variant_callback(_variant_changed)
+    except Exception:  # pragma: no cover - a Mitsuba without variant callbacks: register() by hand
+        pass
+
+
+class _MitsubaImportHook(importlib.abc.MetaPathFinder):
+    """Installs :func:`_hook_mitsuba` right after ``mitsuba`` is first imported (then removes itself)."""
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname != "mitsuba":
+            return None
+        if self in sys.meta_path:
+            sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(fullname)
+        if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
+            return spec
+        run = spec.loader.exec_module
+
+        def exec_module(module):
+            run(module)
+            _hook_mitsuba(module)
+        spec.loader.exec_module = exec_module
+        return spec
+
+
 def _register_if_active() -> None:
     mi = sys.modules.get("mitsuba")
     if mi is None:
+        if not any(isinstance(f, _MitsubaImportHook) for f in sys.meta_path):
+            sys.meta_path.insert(0, _MitsubaImportHook())
         return
+    _hook_mitsuba(mi)
     try:
         active = mi.variant()
     except Exception:

@@ -23,6 +23,10 @@ MIN_LLVM = 17
 DEFAULT_VARIANT = "llvm_ad_rgb"
 FALLBACK_VARIANT = "scalar_rgb"
 
+#: render time of the project's samplers over Mitsuba's ``independent`` in ``scalar_rgb``, measured by
+#: ``eval/bench_samplers.py --scalar`` (64x64 Cornell box, 4 spp, 2 cores: 24-25x; docs/samplers.md)
+SCALAR_SLOWDOWN = 25
+
 _warned = False
 
 
@@ -87,7 +91,8 @@ def variant(name: str | None = None) -> str:
     ok, why = _safe(name)
     if not ok:
         if not _warned:
-            warnings.warn(f"vcsampler: {why}; falling back to the {FALLBACK_VARIANT!r} variant "
+            warnings.warn(f"vcsampler: {why}; falling back to the {FALLBACK_VARIANT!r} variant, where the "
+                          f"project's samplers render about {SCALAR_SLOWDOWN}x slower than Mitsuba's 'independent' "
                           f"(install Debian's libllvm19, or set DRJIT_LIBLLVM_PATH to libLLVM >= {MIN_LLVM})",
                           RuntimeWarning, stacklevel=2)
             _warned = True

@@ -1,8 +1,10 @@
 """Mitsuba 3 sampler plugins: ``vcsampler``, ``bestcandidate`` and ``zsobol``.
 
 * :func:`register` -- register the plugins with ``mi.register_sampler`` for the active variant (selects
-  one with :func:`vcsampler.variant` when none is active).  ``import vcsampler`` calls it when a
-  variant is already active; call it again after ``mi.set_variant``.
+  one with :func:`vcsampler.variant` when none is active), and again for every variant Mitsuba
+  switches to later.  ``import vcsampler`` calls it when a variant is already active and otherwise has
+  it called once Mitsuba is imported and a variant set; :func:`load_file` / :func:`load_dict` call it
+  every time.
 * :func:`bind` -- tell the samplers of a loaded scene the film they render (Mitsuba does not pass the
   film size to samplers).  :func:`load_file` / :func:`load_dict` load and bind in one step.
 
@@ -15,6 +17,7 @@ then ``scene = vcsampler.load_file("scene.xml")`` and ``mi.render(scene)``.
 from __future__ import annotations
 
 import importlib
+import re
 
 from ..variants import variant
 from .base import variant_class
@@ -39,8 +42,14 @@ _registered: set[str] = set()
 
 
 def register() -> list[str]:
-    """Register the sampler plugins for the active Mitsuba variant; returns their names."""
+    """Register the sampler plugins for the active Mitsuba variant; returns their names.
+
+    Selects a variant with :func:`vcsampler.variant` when none is active.  Also asks Mitsuba to call
+    it again after every later ``mi.set_variant`` (``mi.detail.add_variant_callback``), so that the
+    plugins are there in whatever variant a scene is loaded.
+    """
     import mitsuba as mi
+    install_variant_hook(mi)
     if mi.variant() is None:
         variant()
     names = []
@@ -52,15 +61,48 @@ def register() -> list[str]:
     return names
 
 
-def _ensure_registered():
-    import mitsuba as mi
-    if mi.variant() is None or mi.variant() not in _registered:
+def _on_variant_change(old, new) -> None:
+    if new is not None and new not in _registered:
         register()
+
+
+def install_variant_hook(mi) -> None:
+    """Have Mitsuba register the plugins in every variant it switches to (idempotent)."""
+    from .. import _hook_mitsuba
+    _hook_mitsuba(mi)
+
+
+def mitsuba_error(exc) -> str:
+    """One line saying why Mitsuba could not load something (its message, without the traceback).
+
+    A plugin's own exception (e.g. ``vcsampler: property 'pattern' must be one of ...``) comes back
+    inside Mitsuba's parser error with a traceback (its last line is the message), or as the cause of
+    the error ``mi.render`` raises (the innermost cause is used).  An unknown plugin
+    of this package gets a hint on how to register it.
+    """
+    while (exc.__cause__ or exc.__context__) is not None:  # mi.render wraps a plugin's error in its own
+        exc = exc.__cause__ or exc.__context__
+    text = str(exc).strip()
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    if not lines:
+        return type(exc).__name__
+    if "Traceback (most recent call last)" in text:
+        last = lines[-1]
+        head, sep, msg = last.partition(": ")
+        return msg if sep and head.replace(".", "").replace("_", "").isalnum() else last
+    line = re.sub(r"\[[A-Za-z0-9_]+\.(cpp|h):\d+\]\s*", "", " ".join(lines))
+    line = re.sub(r"\[PluginManager\]\s*", "", line)
+    found = re.search(r'Plugin "([A-Za-z0-9_]+)" not found', line)
+    if found and found.group(1) in PLUGINS:
+        line += (" (vcsampler's plugins are registered for the active variant by vcsampler.register() or "
+                 "vcsampler.load_file/load_dict; the C++ 'mitsuba' command cannot load Python plugins: "
+                 "use 'vcsampler render')")
+    return line
 
 
 def plugin_class(name: str):
     """The ``mi.Sampler`` class of plugin ``name`` for the active variant."""
-    _ensure_registered()
+    register()
     return variant_class(_plain_class(name))
 
 
@@ -90,9 +132,10 @@ def bind(scene_or_sensor, block_size: int | None = None):
 
 
 def load_file(path, **params):
-    """``mi.load_file(path, **params)`` with the plugins registered and the samplers bound to the film."""
+    """``mi.load_file(path, **params)`` with the plugins registered for the active variant and the samplers
+    bound to their films (``params``: Mitsuba's, e.g. ``parallel=False``)."""
     import mitsuba as mi
-    _ensure_registered()
+    register()
     scene = mi.load_file(str(path), **params)
     return bind(scene)
 
@@ -110,9 +153,10 @@ def _find_block_size(d):
 
 
 def load_dict(d, **kwargs):
-    """``mi.load_dict(d)`` with the plugins registered; a scene or sensor gets its samplers bound."""
+    """``mi.load_dict(d)`` with the plugins registered for the active variant; a scene or sensor gets its
+    samplers bound to their films."""
     import mitsuba as mi
-    _ensure_registered()
+    register()
     obj = mi.load_dict(d, **kwargs)
     if isinstance(obj, (mi.Scene, mi.Sensor)):
         bind(obj, _find_block_size(d) if isinstance(obj, mi.Scene) else None)

@@ -119,6 +119,20 @@ def mitsuba_thread_count(dr) -> int:
     return max(1, int(dr.thread_count())) + 1
 
 
+#: lanes of one bulk computation in scalar variants (a tile of pixels times the samples per pixel)
+SCALAR_TILE_LANES = 16384
+
+
+def _scalar_tile(block: int, spp: int) -> int:
+    """Side of the square tiles whose values a scalar sampler computes at once: the largest power of two
+    <= the block size with at most :data:`SCALAR_TILE_LANES` lanes (1 at least).  Mitsuba renders a
+    block's pixels in Morton order, which visits aligned power-of-two tiles one after the other."""
+    t = 1
+    while 2 * t <= block and (2 * t) ** 2 * spp <= SCALAR_TILE_LANES:
+        t *= 2
+    return t
+
+
 def check_sample_count(spp) -> int:
     if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or not 1 <= spp < 2 ** 31:
         raise ValueError(f"sample_count must be an integer in [1, 2**31), got {spp!r}")
@@ -210,6 +224,8 @@ class ScreenSampler:
         self._seeded = False
         self._passes = 0
         self._spp_pp = 1
+        self._scalar_group = None   # scalar variants: (render seed, tile x, tile y, tile size) of the tables
+        self._scalar_tables = {}    # (round, dimension, kind) -> (next dimension, values...) of that tile
         self._configure(self.read_parameters(PropertyReader(props, self.PLUGIN)))
 
     # ---- to override --------------------------------------------------------------------------
@@ -222,6 +238,7 @@ class ScreenSampler:
         self._spp = params.sample_count
         self._base_seed = params.seed
         self._grid = params.grid
+        self._props_grid = params.grid  # film_width / film_height / film_offset_* as given, or None
         self._block_size = params.block_size
 
     def _seed_pixels(self, lx, ly):
@@ -241,11 +258,30 @@ class ScreenSampler:
 
     # ---- binding --------------------------------------------------------------------------------
     def bind_film(self, film_or_grid, block_size=None):
-        """Bind to a Mitsuba film (or a :class:`FilmGrid`); ``block_size``: the integrator's (scalar variants)."""
-        self._grid = film_or_grid if isinstance(film_or_grid, FilmGrid) else film_grid(film_or_grid)
+        """Bind to a Mitsuba film (or a :class:`FilmGrid`); ``block_size``: the integrator's (scalar variants).
+
+        Bound to a film, the sampler keeps a reference to it and re-reads its crop, offset and border at
+        every ``seed()``: a film changed after binding (``mi.traverse`` + ``update()``) re-binds itself.
+        Raises ``ValueError`` when the sampler's own ``film_width`` / ``film_height`` (/ offsets) properties
+        do not describe that film.
+        """
+        if isinstance(film_or_grid, FilmGrid):
+            film, grid = None, film_or_grid
+        else:
+            film, grid = film_or_grid, film_grid(film_or_grid)
+            hand = self._props_grid
+            if hand is not None and hand != grid:
+                raise ValueError(
+                    f"{self.PLUGIN}: the properties film_width={hand.width}, film_height={hand.height}, "
+                    f"film_offset_x={hand.origin_x}, film_offset_y={hand.origin_y} do not match the film it "
+                    f"renders ({grid.width}x{grid.height} pixels from ({grid.origin_x}, {grid.origin_y})); "
+                    f"remove them: vcsampler.bind / load_file / load_dict bind the sampler to its film")
+        self._tables.film = film
+        self._grid = grid
         if block_size is not None:
             self._block_size = int(block_size)
         self._seeded = False
+        self._scalar_group = None
 
     @property
     def film_grid(self):
@@ -267,69 +303,137 @@ class ScreenSampler:
         if spp != self._spp:
             self._spp = spp
             self._on_sample_count()
+            self._scalar_group = None
+            self._seeded = False
 
     def sample_count(self):
         return self._spp
 
-    def seed(self, seed, wavefront_size=0xFFFFFFFF):
-        mi, dr = self.mi, self.dr
+    def _current_grid(self) -> FilmGrid:
+        """The bound grid, re-read from the bound film (which may have changed since binding)."""
+        film = getattr(self._tables, "film", None)
+        if film is not None:
+            grid = film_grid(film)
+            if grid != self._grid:
+                self._grid = grid
+                self._scalar_group = None
         if self._grid is None:
             raise UnboundSamplerError(
                 f"{self.PLUGIN}: the sampler does not know the film it renders; load the scene with "
                 f"vcsampler.load_file(...) / vcsampler.load_dict(...), call vcsampler.bind(scene) after "
                 f"mi.load_file, or give the sampler film_width and film_height properties")
+        return self._grid
+
+    def seed(self, seed, wavefront_size=0xFFFFFFFF):
+        mi, dr = self.mi, self.dr
+        grid = self._current_grid()
         mi.Sampler.seed(self, seed, wavefront_size)
-        ops, grid = self._ops, self._grid
-        if self._jit:
-            ws = int(wavefront_size)
-            if ws == RESET_WAVEFRONT and grid.pixel_count > 1:
-                spp_pp = 1
-            else:
-                spp_pp = lane_layout(grid, ws, self._spp)
-            idx = dr.arange(mi.UInt32, ws)
-            if spp_pp & (spp_pp - 1) == 0:
-                pix = idx >> (spp_pp.bit_length() - 1)
-            else:
-                pix = idx // spp_pp
-            s = idx - pix * spp_pp
-            ly = pix // grid.width
-            lx = pix - ly * grid.width
-            seed_u = seed if isinstance(seed, mi.UInt32) else mi.UInt32(int(seed) & hashing.U32_MASK)
-            key = hashing.combine(hashing.mix32(mi.UInt32(self._base_seed)), seed_u)
-            dr.make_opaque(key)
-            self._key = key
-            self._s = s
-        else:
+        if not self._jit:
+            self._seed_scalar(int(seed), grid)
+            return
+        ws = int(wavefront_size)
+        if ws == RESET_WAVEFRONT and grid.pixel_count > 1:
             spp_pp = 1
-            block = self._block_size or auto_block_size(grid.width, grid.height, mitsuba_thread_count(dr))
-            pos = decode_scalar_seed(int(seed), grid, block)
-            lx_i, ly_i, render_seed = pos if pos is not None else (0, 0, 0)
-            lx, ly = ops.u32([lx_i]), ops.u32([ly_i])
-            # the seed value encodes pixel and render seed (see decode_scalar_seed): the key is the
-            # one a wavefront render with that seed uses, so both variants draw the same samples
-            self._key = ops.u32([self.render_key(render_seed)])
-            self._s = ops.u32([0])
+        else:
+            spp_pp = lane_layout(grid, ws, self._spp)
+        idx = dr.arange(mi.UInt32, ws)
+        if spp_pp & (spp_pp - 1) == 0:
+            pix = idx >> (spp_pp.bit_length() - 1)
+        else:
+            pix = idx // spp_pp
+        s = idx - pix * spp_pp
+        ly = pix // grid.width
+        lx = pix - ly * grid.width
+        seed_u = seed if isinstance(seed, mi.UInt32) else mi.UInt32(int(seed) & hashing.U32_MASK)
+        key = hashing.combine(hashing.mix32(mi.UInt32(self._base_seed)), seed_u)
+        dr.make_opaque(key)
+        self._key = key
+        self._s = s
         self._spp_pp = spp_pp
-        self._pixkey = pixel_key(lx + ops.u32(grid.origin_x & hashing.U32_MASK),
-                                 ly + ops.u32(grid.origin_y & hashing.U32_MASK))
-        self._seed_pixels(lx, ly)
+        self._set_pixels(lx, ly)
         self._passes = 0
         self._set_pass_state()
         self._seeded = True
 
+    def _set_pixels(self, lx, ly):
+        """Per-lane pixel state: ``_pixkey`` and the plugin's (``_seed_pixels``) from grid coordinates."""
+        ops, grid = self._ops, self._grid
+        self._pixkey = pixel_key(lx + ops.u32(grid.origin_x & hashing.U32_MASK),
+                                 ly + ops.u32(grid.origin_y & hashing.U32_MASK))
+        self._seed_pixels(lx, ly)
+
+    # ---- scalar variants: one pixel per seed, values computed per tile in bulk ------------------------
+    def _seed_scalar(self, seed: int, grid: FilmGrid) -> None:
+        """Scalar variants seed one pixel (see :func:`decode_scalar_seed`).  Its values are looked up
+        in a table computed in bulk for a whole tile of pixels (see :meth:`_scalar_value`)."""
+        block = self._block_size or auto_block_size(grid.width, grid.height, mitsuba_thread_count(self.dr))
+        pos = decode_scalar_seed(seed, grid, block)
+        x, y, render_seed = pos if pos is not None else (0, 0, 0)
+        tile = _scalar_tile(block, self._spp)
+        tx, ty = x - x % tile, y - y % tile
+        group = (render_seed, tx, ty, tile)
+        if group != self._scalar_group:
+            self._scalar_group = group
+            self._scalar_tables = {}
+            self._scalar_lanes = None  # the tile's lane state is built at the first draw
+        self._scalar_lane0 = ((y - ty) * min(tile, grid.width - tx) + (x - tx)) * self._spp
+        self._spp_pp = 1
+        self._passes = 0
+        self._set_pass_state()
+        self._seeded = True
+
+    def _scalar_tile_state(self) -> None:
+        """Lane state for every sample of round 0 of every pixel of the current tile (numpy arrays)."""
+        render_seed, tx, ty, tile = self._scalar_group
+        g, ops, n = self._grid, self._ops, self._spp
+        w, h = min(tile, g.width - tx), min(tile, g.height - ty)
+        py, px = np.divmod(np.arange(w * h, dtype=np.int64), w)
+        lx, ly = np.repeat(px + tx, n), np.repeat(py + ty, n)
+        lanes = lx.size
+        self._key = ops.u32(np.full(lanes, self.render_key(render_seed), dtype=np.int64))
+        self._s = ops.u32(np.zeros(lanes, dtype=np.int64))
+        self._jbase = ops.u32(np.tile(np.arange(n, dtype=np.int64), w * h))
+        self._set_pixels(ops.u32(lx), ops.u32(ly))
+        self._scalar_lanes = lanes
+
+    def _scalar_value(self, kind: int):
+        """The value (``kind`` 1: a float, 2: an ``(x, y)`` pair) of the seeded pixel's current sample and
+        dimension, from the tile's table for (round, dimension, kind), computed on first use by the
+        plugin's own ``_sample_1d`` / ``_sample_2d`` on the tile's lanes: the same elementwise numpy
+        arithmetic as one lane at a time, so the same bits, at a fraction of the cost per call."""
+        if not self._seeded:
+            self._check_seeded()
+        key = (self._scalar_round, self._scalar_dim, kind)
+        entry = self._scalar_tables.get(key)
+        if entry is None:
+            entry = self._scalar_tables[key] = self._scalar_compute(*key)
+        self._scalar_dim = entry[0]
+        lane = self._scalar_lane
+        return entry[1][lane] if kind == 1 else (entry[1][lane], entry[2][lane])
+
+    def _scalar_compute(self, rnd: int, dim: int, kind: int) -> tuple:
+        if self._scalar_lanes is None:
+            self._scalar_tile_state()
+        ops, lanes = self._ops, self._scalar_lanes
+        self._rkey = hashing.combine(self._key, ops.u32(np.full(lanes, rnd, dtype=np.int64)))
+        self._dim = ops.u32(np.full(lanes, dim, dtype=np.int64))
+        values = (self._sample_1d(),) if kind == 1 else self._sample_2d()
+        next_dim = int(np.asarray(self._dim).ravel()[0])
+        return (next_dim, *(ops.to_float(v).tolist() for v in values))
+
     def _set_pass_state(self):
         """``_jbase`` and ``_rkey`` from the Python-side pass count (called by seed / advance)."""
-        mi, dr, ops = self.mi, self.dr, self._ops
+        if not self._jit:  # scalar: the round and the lane of the sample in the tile's tables
+            self._scalar_round, j = divmod(self._passes, self._spp)
+            self._scalar_lane = self._scalar_lane0 + j
+            self._scalar_dim = 0
+            return
+        mi, dr = self.mi, self.dr
         first = self._passes * self._spp_pp
         rnd, jbase = divmod(first, self._spp)
-        if self._jit:
-            self._jbase = dr.opaque(mi.UInt32, jbase)
-            self._rkey = hashing.combine(self._key, dr.opaque(mi.UInt32, rnd))
-            self._dim = mi.UInt32(0)
-        else:
-            self._jbase = ops.u32([jbase])
-            self._rkey = hashing.combine(self._key, ops.u32([rnd]))
-            self._dim = ops.u32([0])
+        self._jbase = dr.opaque(mi.UInt32, jbase)
+        self._rkey = hashing.combine(self._key, dr.opaque(mi.UInt32, rnd))
+        self._dim = mi.UInt32(0)
 
     def advance(self):
         # not mi.Sampler.advance: from Python it dispatches back into this override (nanobind
@@ -351,17 +455,17 @@ class ScreenSampler:
         return self._jbase + self._s
 
     def next_1d(self, active=True):
+        if not self._jit:
+            return self._scalar_value(1)
         self._check_seeded()
-        v = self._ops.to_float(self._sample_1d())
-        return v if self._jit else float(v[0])
+        return self._ops.to_float(self._sample_1d())
 
     def next_2d(self, active=True):
+        if not self._jit:
+            return self.mi.Point2f(*self._scalar_value(2))
         self._check_seeded()
         vx, vy = self._sample_2d()
-        ops = self._ops
-        if self._jit:
-            return self.mi.Point2f(ops.to_float(vx), ops.to_float(vy))
-        return self.mi.Point2f(float(ops.to_float(vx)[0]), float(ops.to_float(vy)[0]))
+        return self.mi.Point2f(self._ops.to_float(vx), self._ops.to_float(vy))
 
     def schedule_state(self):
         if self._jit and self._seeded:
@@ -380,6 +484,7 @@ class ScreenSampler:
         other.__dict__.update(self.__dict__)
         other._tables = Tables()  # its own holder: set_sample_count on one must not change the other
         other._tables.__dict__.update(self._tables.__dict__)
+        other._scalar_tables = dict(self._scalar_tables)  # its own cache (the values are the same)
         return other
 
     def clone(self):
