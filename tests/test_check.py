@@ -339,7 +339,7 @@ def test_cli_exit_status_and_json(jit_variant, tmp_path, capsys):
     from vcsampler.cli import main
     out = tmp_path / "res.json"
     assert main(["check", "--sampler", "independent", "--spp", "4", "--dims", "4", "--seeds", "12",
-                 "--json", str(out)]) == 0
+                 "-o", str(out)]) == 0
     data = json.loads(out.read_text())
     assert data["sampler"] == "independent" and data["passed"] is True
     assert main(["check", "--sampler", "stratified", "--spp", "16", "--dims", "4", "--seeds", "40"]) == 1

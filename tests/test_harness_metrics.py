@@ -136,11 +136,8 @@ def test_entries_parse():
             entries.parse_entry(bad)
 
 
-def test_cli_entry_list_splitting():
-    from vcsampler.cli.evaluate import _int_list, _names
-    assert _names("independent,vcsampler:pattern=net,mask_size=64,zsobol") == [
-        "independent", "vcsampler:pattern=net,mask_size=64", "zsobol"]
-    assert _names("vcsampler:sigma=1.9,vcsampler:mask_size=64") == ["vcsampler:sigma=1.9", "vcsampler:mask_size=64"]
+def test_cli_spp_list():
+    from vcsampler.cli.evaluate import _int_list
     assert _int_list("1,4, 16") == [1, 4, 16]
     with pytest.raises(ValueError, match="--spp"):
         _int_list("1,a")

@@ -21,7 +21,8 @@ def small_run(tmp_path_factory):
 def test_files_written(small_run):
     out, res = small_run
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["figure1.png", "figure2.png", "figure3.png", "figure4.png", "figure5.png", "report.md"]
+    assert names == ["figure1.png", "figure2.png", "figure3.png", "figure4.png", "figure5.png", "report.md",
+                     "table1.csv"]
     for p in out.glob("*.png"):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 5000
 
@@ -47,6 +48,14 @@ def test_report_numbers_are_computed(small_run):
     got = [float(v) for v in re.findall(r"\| ([0-9.]+) ±", row)]
     np.testing.assert_allclose(got, [np.mean([relative_radius(b[:c]) for b in bc]) for c in counts], atol=5e-4)
     assert "[0.42]" in text and "Differences from the paper" in text
+    assert "Run by `vcsampler.paper.reproduce` (Python)" in text
+    # table1.csv: the same numbers as the report's VC row
+    import csv
+    rows = list(csv.DictReader((out / "table1.csv").open()))
+    assert [r["method"] for r in rows[::len(counts)]] == ["BC", "VC", "binned BC", "white noise"]
+    vc_rows = [r for r in rows if r["method"] == "VC"]
+    np.testing.assert_allclose([float(r["rho_mean"]) for r in vc_rows], want, atol=5e-6)
+    assert [int(r["points"]) for r in vc_rows] == list(counts) and vc_rows[-1]["paper_rho"] == "0.42"
 
 
 @pytest.mark.slow
@@ -66,6 +75,14 @@ def test_cached_best_candidate_prefix(tmp_path, monkeypatch):
     b = paper.cached_best_candidate(120, 7)  # served from the 300-point file
     np.testing.assert_array_equal(b, a[:120])
     np.testing.assert_array_equal(a, vc.best_candidate(300, seed=7))
+
+
+def test_cli_records_its_command_line(tmp_path, monkeypatch):
+    """``vcsampler paper`` hands reproduce() the exact command line it was given."""
+    seen = {}
+    monkeypatch.setattr(paper, "reproduce", lambda out, cfg, command=None: seen.update(command=command))
+    assert main(["paper", "-o", str(tmp_path / "p dir"), "--quick", "--size", "64", "-j", "1"]) == 0
+    assert seen["command"] == f"vcsampler paper -o '{tmp_path / 'p dir'}' --quick --size 64 -j 1"
 
 
 def test_cli_rejects_bad_size(tmp_path, capsys):

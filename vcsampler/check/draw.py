@@ -21,7 +21,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..samplers import PLUGINS
+from ..samplers import PLUGINS, mitsuba_error
+from ..samplers.spec import parse_sampler
 from ..validation import check_int
 from ..variants import variant
 from .battery import ALPHA, FAIL, INFO, PASS, BatteryReport, TestResult, run_battery
@@ -49,15 +50,15 @@ def draw_pattern(dims: int, base: Sequence[int] = DEFAULT_PATTERN) -> tuple[int,
 
 
 def sampler_dict(spec: str | dict, spp: int, width: int, height: int) -> dict:
-    """The Mitsuba dict of ``spec`` (a plugin name or a dict) with ``sample_count = spp``.
+    """The Mitsuba dict of ``spec`` (a spec string ``name[:key=value,...]`` as in
+    :mod:`vcsampler.samplers.spec`, or a dict) with ``sample_count = spp``.
 
     Our screen-space plugins get ``film_width`` / ``film_height`` (Mitsuba does not tell samplers the
-    film size); an explicit ``sample_count`` or film size in ``spec`` is overridden.
+    film size); an explicit ``sample_count`` or film size in a dict ``spec`` is overridden.
     """
     if isinstance(spec, str):
-        if not spec:
-            raise ValueError("sampler: empty plugin name")
-        d = {"type": spec}
+        name, opts = parse_sampler(spec)
+        d = {"type": name, **opts}
     elif isinstance(spec, dict) and isinstance(spec.get("type"), str):
         d = dict(spec)
     else:
@@ -81,7 +82,7 @@ def load_sampler(spec: str | dict, spp: int, width: int, height: int):
     try:
         return mi.load_dict(d)
     except Exception as exc:  # Mitsuba raises RuntimeError for unknown plugins / bad properties
-        raise ValueError(f"sampler: Mitsuba cannot load {d!r}: {str(exc).splitlines()[0][:300]}") from exc
+        raise ValueError(f"sampler {d!r} does not load: {mitsuba_error(exc)}") from exc
 
 
 def _draw_one(sampler, seed: int, lanes: int, spp: int, pattern: Sequence[int], start: int = 0,

@@ -1,6 +1,8 @@
 """``vcsampler check``: the statistical test battery of a sampler (see :mod:`vcsampler.check`)."""
 from __future__ import annotations
 
+from . import add_jobs, add_output, add_variant, check_jobs, set_threads
+
 HELP = "statistical test battery of Mitsuba samplers (uniformity, pairs, strata, seeds, contract)"
 DESCRIPTION = (
     "Draw the first DIMS dimensions of each sampler for a WIDTH x HEIGHT film at SPP samples per pixel "
@@ -12,9 +14,10 @@ DESCRIPTION = (
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--sampler", default="stratified",
-                        help="Mitsuba sampler plugin(s), comma separated (e.g. independent,stratified,"
-                             "vcsampler), or a JSON dict such as '{\"type\": \"stratified\", \"jitter\": false}'")
+    parser.add_argument("--sampler", default="stratified", metavar="SPEC",
+                        help="sampler(s), comma separated, each 'name' or 'name:key=value,...' (e.g. "
+                             "independent,stratified,vcsampler:pattern=net), or a JSON object (or array) such "
+                             "as '{\"type\": \"stratified\", \"jitter\": false}'")
     parser.add_argument("--spp", type=int, default=16, help="samples per pixel (the sampler may round it)")
     parser.add_argument("--dims", type=int, default=16, help="number of dimensions drawn")
     parser.add_argument("--seeds", type=int, default=200, help="number of seeds (0, 1, ...)")
@@ -29,22 +32,9 @@ def add_arguments(parser) -> None:
                         help="make the neighbour-pixel correlation a PASS/FAIL test with this expectation")
     parser.add_argument("--all", action="store_true", help="print every sub-test, not one row per test")
     parser.add_argument("--markdown", action="store_true", help="print markdown tables")
-    parser.add_argument("--json", metavar="FILE", default=None, help="write every result to FILE (JSON)")
-
-
-def _parse_samplers(text: str):
-    import json
-    text = text.strip()
-    if text.startswith("{"):
-        try:
-            d = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"--sampler: invalid JSON dict: {exc}") from None
-        return [d]
-    names = [t.strip() for t in text.split(",") if t.strip()]
-    if not names:
-        raise ValueError("--sampler: give at least one plugin name")
-    return names
+    add_output(parser, "write every result to this JSON file", metavar="FILE", deprecated=("--json",))
+    add_variant(parser)
+    add_jobs(parser, "Dr.Jit threads drawing the samples (default: one per core)")
 
 
 def _parse_pattern(text):
@@ -63,12 +53,33 @@ def run(args) -> int:
     import json
 
     from ..check import check_sampler, summary_markdown
-    from ..io import write_text
+    from ..check.draw import load_sampler
+    from ..io import check_output, write_text
+    from ..samplers.spec import parse_samplers
+    from ..variants import variant
 
-    specs = _parse_samplers(args.sampler)
+    try:
+        specs = parse_samplers(args.sampler)
+    except ValueError as exc:
+        raise ValueError(f"--sampler: {exc}") from None
     pattern = _parse_pattern(args.pattern)
     if not (0 < args.alpha < 1):
         raise ValueError(f"--alpha: must be in (0, 1), got {args.alpha}")
+    for name, value, low in (("--spp", args.spp, 1), ("--dims", args.dims, 1), ("--seeds", args.seeds, 1),
+                             ("--width", args.width, 1), ("--height", args.height, 1),
+                             ("--first-seed", args.first_seed, 0)):
+        if value < low:
+            raise ValueError(f"{name} must be an integer >= {low}, got {value}")
+    check_jobs(args.jobs)
+    if args.output:
+        check_output(args.output, "-o/--output", (".json",))
+    variant(args.variant)
+    set_threads(args.jobs)
+    for spec in specs:  # every sampler loads (options, sample count) before the first is drawn
+        try:
+            load_sampler(spec, args.spp, args.width, args.height)
+        except ValueError as exc:
+            raise ValueError(f"--sampler: {exc}") from None
     reports = []
     for spec in specs:
         rep = check_sampler(spec, spp=args.spp, dims=args.dims, seeds=args.seeds, width=args.width,
@@ -79,9 +90,9 @@ def run(args) -> int:
         print()
     if len(reports) > 1:
         print(summary_markdown(reports))
-    if args.json:
+    if args.output:
         payload = json.dumps([r.to_dict() for r in reports] if len(reports) > 1 else reports[0].to_dict(),
                              indent=1)
-        write_text(args.json, payload)
-        print(f"wrote {args.json}")
+        write_text(args.output, payload)
+        print(f"wrote {args.output}")
     return 0 if all(r.passed for r in reports) else 1

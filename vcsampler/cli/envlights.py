@@ -1,9 +1,11 @@
 """``vcsampler envlights``: directional lights for an environment map (see :mod:`vcsampler.envlight`)."""
 from __future__ import annotations
 
-HELP = "importance-sampled directional lights for a lat-long EXR environment map (dither array, Eq. 6)"
+from . import add_output
+
+HELP = "importance-sampled directional lights for a lat-long environment map (dither array, Eq. 6)"
 DESCRIPTION = (
-    "Choose about COUNT texels of a lat-long RGB OpenEXR environment map by thresholding its importance "
+    "Choose about COUNT texels of a lat-long RGB environment map (.exr, .hdr or .pfm) by thresholding its importance "
     "(luminance x solid angle) with the void-and-cluster dither array, toroidally shifted by a random "
     "offset from SEED (paper Section 6, Eq. 6), and write them as Mitsuba directional emitters with "
     "Horvitz-Thompson irradiance weights (their expected lighting equals the map's).  Also writes a PNG "
@@ -11,13 +13,13 @@ DESCRIPTION = (
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("map", help="lat-long RGB .exr environment map (Mitsuba convention), or 'sky'")
+    parser.add_argument("map", help="lat-long RGB environment map, .exr, .hdr or .pfm (Mitsuba convention), or 'sky'")
     parser.add_argument("--count", type=int, default=256, help="expected number of lights")
     parser.add_argument("--seed", type=int, default=0, help="seed of the mask offset (same seed, same lights)")
     parser.add_argument("--method", default="dither", choices=["dither", "independent", "iid", "median_cut"],
                         help="dither = vcsampler (default); the others are the baselines")
-    parser.add_argument("-o", "--output", default="lights.xml",
-                        help="output: .xml (Mitsuba scene fragment) or .json (dict to merge into a scene)")
+    add_output(parser, "output: .xml (Mitsuba scene fragment) or .json (dict to merge into a scene)",
+               default="lights.xml")
     parser.add_argument("--png", default=None,
                         help="picture of the lights over the map (default: OUTPUT with .png; 'none' to skip)")
     parser.add_argument("--png-width", type=int, default=1024, help="width of the picture in pixels")
@@ -39,30 +41,32 @@ def run(args) -> int:
     import numpy as np
 
     from ..envlight import draw_lights, env_lights, envmap
-    from ..io import write_png, write_text
+    from ..io import check_output, write_png, write_text
     from ..masks import cached_mask
 
-    out = Path(args.output)
-    if out.suffix.lower() not in (".xml", ".json"):
-        raise ValueError(f"--output must end in .xml or .json, got {out.name!r}")
+    # every option and output path is checked before anything is computed or written
+    out = check_output(args.output, "-o/--output", (".xml", ".json"))
+    png = None if (args.png or "").lower() == "none" else Path(args.png) if args.png else out.with_suffix(".png")
+    if png is not None:
+        check_output(png, "--png", (".png",))
     if args.png_width < 16:
         raise ValueError(f"--png-width must be >= 16, got {args.png_width}")
+    if args.mask_size is not None and len(args.mask_size) not in (1, 2):
+        raise ValueError(f"--mask-size takes one or two integers, got {len(args.mask_size)}")
     img = envmap.sky_envmap() if args.map == "sky" else envmap.read_envmap(args.map)
     mask = None
     if args.method == "dither" and (args.mask_size is not None or args.mask_sigma != 1.5 or args.mask_seed != 0):
         size = args.mask_size or list(img.shape[:2])
-        if len(size) not in (1, 2):
-            raise ValueError("--mask-size takes one or two integers")
         mask = cached_mask(tuple(size) if len(size) == 2 else size[0], sigma=args.mask_sigma, seed=args.mask_seed)
     lights = env_lights(img, args.count, seed=args.seed, method=args.method, mask=mask,
-                                 blur=args.blur, clamp=args.clamp, footprint=args.footprint)
+                        blur=args.blur, clamp=args.clamp, footprint=args.footprint)
+    picture = None if png is None else draw_lights(img, lights, width=args.png_width)
     if out.suffix.lower() == ".xml":
         lights.write_xml(out)
     else:
         write_text(out, json.dumps(lights.to_dict(), indent=1))
-    png = None if (args.png or "").lower() == "none" else Path(args.png) if args.png else out.with_suffix(".png")
     if png is not None:
-        write_png(png, draw_lights(img, lights, width=args.png_width))
+        write_png(png, picture)
     power = envmap.total_power(img)
     ratio = lights.total / power
     print(f"{len(lights)} lights ({args.method}, requested {args.count}, seed {args.seed}) -> {out}"

@@ -1,6 +1,8 @@
 """``vcsampler eval``: render the test scenes with every sampler and write the evaluation report."""
 from __future__ import annotations
 
+from . import add_jobs, add_output, add_variant, check_jobs
+
 HELP = "evaluate the samplers on the test scenes: convergence, blurred error, error spectra -> report"
 DESCRIPTION = (
     "Render the harness's test scenes with every sampler at a ladder of sample counts and seeds, "
@@ -22,47 +24,31 @@ def _int_list(text: str) -> list[int]:
     return vals
 
 
-def _names(text: str) -> list[str]:
-    # entries may carry options with commas ("vcsampler:pattern=net,mask_size=64"): split on spaces
-    # and on commas that start a new entry (a token without '=')
-    out: list[str] = []
-    for tok in text.split():
-        for part in tok.split(","):
-            if not part:
-                continue
-            if "=" in part and ":" not in part and out and ":" in out[-1]:
-                out[-1] += "," + part
-            else:
-                out.append(part)
-    return out
-
-
 def add_arguments(p) -> None:
-    # "%(default).0s" prints nothing: it keeps argparse from appending "(default: None)"
-    p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder of the report%(default).0s")
-    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: all four)%(default).0s")
+    add_output(p, "output folder of the report (required)", metavar="DIR", deprecated=("--out",))
+    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: all four)")
     p.add_argument("--samplers", default=None,
-                   help="comma-separated sampler entries, 'name' or 'name:key=value' (default: every "
-                        "available sampler, vcsampler once per base-set pattern)%(default).0s")
+                   help="samplers, comma separated, each 'name' or 'name:key=value,...', or a JSON object or "
+                        "array of objects (default: every available sampler, vcsampler once per base-set "
+                        "pattern)")
     p.add_argument("--spp", default=None,
-                   help="comma-separated requested sample counts (default: 1,2,4,...,256; quick: 1,4,16,64)"
-                        "%(default).0s")
-    p.add_argument("--seeds", type=int, default=None, help="number of seeds 0..K-1 (default: 8)%(default).0s")
+                   help="comma-separated requested sample counts (default: 1,2,4,...,256; quick: 1,4,16,64)")
+    p.add_argument("--seeds", type=int, default=None, help="number of seeds 0..K-1 (default: 8)")
     p.add_argument("--size", type=int, default=None,
-                   help="film width and height in pixels (default: 128; quick: 64)%(default).0s")
+                   help="film width and height in pixels (default: 128; quick: 64)")
     p.add_argument("--ref-spp", type=int, default=None,
-                   help="reference samples per pixel (default: 16384; quick: 4096)%(default).0s")
-    p.add_argument("-j", "--jobs", type=int, default=None,
-                   help="parallel worker processes (default: CPU count, at most 4)%(default).0s")
-    p.add_argument("--cache", default=None, help="render/reference cache folder (default: DIR/cache)%(default).0s")
-    p.add_argument("--quick", action="store_true", help="the small, fast evaluation (a few minutes)%(default).0s")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar%(default).0s")
+                   help="reference samples per pixel (default: 16384; quick: 4096)")
+    add_jobs(p, "parallel worker processes (default: CPU count, at most 4)")
+    add_variant(p)
+    p.add_argument("--cache", default=None, help="render/reference cache folder (default: DIR/cache)")
+    p.add_argument("--quick", action="store_true", help="the small, fast evaluation (a few minutes)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-battery", action="store_true",
                    help="leave out the report's sampler test battery table (vcsampler check on every "
-                        "entry: 200 seeds; quick: 60)%(default).0s")
+                        "entry: 200 seeds; quick: 60)")
     p.add_argument("--no-envlights", action="store_true",
                    help="leave out the report's environment-lighting section (dither-array light sets "
-                        "vs baselines, run when the envmap scene is evaluated)%(default).0s")
+                        "vs baselines, run when the envmap scene is evaluated)")
 
 
 def config_from_args(args):
@@ -72,16 +58,28 @@ def config_from_args(args):
 
     from ..harness import entries, runner, scenes
     base = runner.QUICK if args.quick else runner.FULL
-    sc = tuple(_names(args.scenes)) if args.scenes else scenes.SCENES
+    from ..samplers.spec import parse_samplers
+    if args.output is None:
+        raise ValueError("-o/--output: give the output folder of the report")
+    check_jobs(args.jobs)
+    sc = tuple(t for t in args.scenes.replace(",", " ").split()) if args.scenes else scenes.SCENES
     for s in sc:
         scenes.check_scene(s)
+    spp = tuple(_int_list(args.spp)) if args.spp else tuple(base["spp"])
     avail = entries.available_plugins()
     if args.samplers:
-        samplers = tuple(_names(args.samplers))
+        try:
+            samplers = tuple(parse_samplers(args.samplers))
+        except ValueError as exc:
+            raise ValueError(f"--samplers: {exc}") from None
         for e in samplers:
             if entries.plugin_name(e) not in avail:
                 raise ValueError(f"--samplers: plugin {entries.plugin_name(e)!r} is not available "
                                  f"(available: {', '.join(sorted(avail))})")
+            try:  # every option and sample count is checked by the plugin itself, before any render
+                runner.used_counts(e, spp)
+            except ValueError as exc:
+                raise ValueError(f"--samplers: {exc}") from None
         missing = []
     else:
         missing = [f"{n} (plugin not registered)" for n in entries.BUILTIN + entries.PEERS if n not in avail]
@@ -94,14 +92,14 @@ def config_from_args(args):
                 missing.append(f"{e} (does not load: {str(exc).splitlines()[-1][:160]})")
         samplers = tuple(samplers)
     jobs = args.jobs if args.jobs is not None else max(1, min(4, os.cpu_count() or 1))
-    cache = args.cache or str(Path(args.out) / "cache")
+    cache = args.cache or str(Path(args.output) / "cache")
     return runner.EvalConfig(
         scenes=sc, samplers=samplers,
-        spp=tuple(_int_list(args.spp)) if args.spp else tuple(base["spp"]),
+        spp=spp,
         seeds=args.seeds if args.seeds is not None else base["seeds"],
         size=args.size if args.size is not None else base["size"],
         ref_spp=args.ref_spp if args.ref_spp is not None else base["ref_spp"],
-        out=str(args.out), cache=cache, jobs=jobs, quick=bool(args.quick),
+        out=str(args.output), cache=cache, jobs=jobs, quick=bool(args.quick),
         progress=not args.no_progress, extra={"missing_samplers": missing},
         battery=not args.no_battery, envlights=not args.no_envlights)
 
@@ -109,7 +107,7 @@ def config_from_args(args):
 def run(args) -> int:
     from ..harness import pipeline
     from ..variants import variant
-    variant()
+    variant(args.variant)
     cfg = config_from_args(args)
     print(f"vcsampler eval: {len(cfg.scenes)} scenes x {len(cfg.samplers)} samplers x spp {list(cfg.spp)} "
           f"x {cfg.seeds} seeds at {cfg.size}px, {cfg.jobs} jobs; cache {cfg.cache}")

@@ -4,6 +4,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from . import add_output
+
 HELP = "generate a void-and-cluster rank mask (.exr or .npy), optionally with a PNG of its dot profiles"
 DESCRIPTION = (
     "Generate a void-and-cluster rank mask (Ulichney 1993) of the given size and filter sigma and write "
@@ -21,29 +23,30 @@ def add_arguments(p):
     p.add_argument("--seed", type=int, default=0, help="seed of the random initial pattern (>= 0)")
     p.add_argument("--initial-density", type=float, default=0.1,
                    help="density of the initial binary pattern, in (0, 0.5)")
-    p.add_argument("-o", "--output", default="mask.exr", help="output file, .exr or .npy")
+    add_output(p, "output file, .exr or .npy", default="mask.exr")
     p.add_argument("--plot", nargs="?", const="", default=None, metavar="PNG",
                    help="also write a PNG (default: the output path with .png)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
 def run(args) -> int:
+    from ..io import check_output
     from ..masks import RankMask, normalize_shape, save_mask
 
     if len(args.size) not in (1, 2):
         raise ValueError(f"--size takes one or two integers, got {len(args.size)}")
     shape = normalize_shape(args.size[0] if len(args.size) == 1 else tuple(args.size))
-    out = Path(args.output)
-    if out.suffix.lower() not in (".exr", ".npy"):
-        raise ValueError(f"--output must end in .exr or .npy, got {out.name!r}")
+    out = check_output(args.output, "-o/--output", (".exr", ".npy"))
+    png = None if args.plot is None else Path(args.plot) if args.plot else out.with_suffix(".png")
+    if png is not None:
+        check_output(png, "--plot", (".png",))
     t0 = time.perf_counter()
     mask = RankMask.generate(shape, args.sigma, args.seed, args.initial_density,
                              progress=not args.no_progress and shape[0] * shape[1] >= 256 * 256)
     elapsed = time.perf_counter() - t0
     save_mask(mask, out)
     print(f"wrote {out} ({shape[0]}x{shape[1]}, sigma={args.sigma:g}, seed={args.seed}) in {elapsed:.2f} s")
-    if args.plot is not None:
-        png = Path(args.plot) if args.plot else out.with_suffix(".png")
+    if png is not None:
         plot_mask(mask, png)
         print(f"wrote {png}")
     return 0

@@ -1,37 +1,75 @@
-"""``vcsampler render SCENE.xml``: render a Mitsuba scene, optionally with another sampler."""
+"""``vcsampler render SCENE.xml``: render a Mitsuba scene, optionally with another sampler.
+
+The C++ ``mitsuba`` command cannot load Python plugins; this verb is its replacement for scenes that
+use the project's samplers.  Everything is checked before the render starts: the scene file, the
+options, the output path and the scene itself (it loads, has an integrator and a sensor).  Scenes are
+loaded on one thread (``parallel=False``), so that the same scene, options and seed give the same
+bits in every process.
+"""
 from __future__ import annotations
 
 from pathlib import Path
 
+from . import add_jobs, add_output, add_variant, check_jobs, set_threads
+
 HELP = "render a Mitsuba scene XML (optionally switching its sampler) to an image file"
 DESCRIPTION = (
-    "Render a Mitsuba 3 scene file with the vcsampler plugins registered and bound to the film. "
-    "--sampler replaces the type of the first sensor's sampler (keeping its sample_count and seed; "
-    "other sampler properties are dropped, since they belong to the old type).")
+    "Render a Mitsuba 3 scene file with the vcsampler plugins registered and bound to the film (the C++ "
+    "'mitsuba' command cannot load Python plugins). --sampler replaces the first sensor's sampler by "
+    "SPEC, 'name[:key=value,...]' or a JSON object, keeping the scene's sample_count and seed (other "
+    "properties of the old sampler are dropped, since they belong to its type). The same scene, options "
+    "and seed give the same image in every run.")
 
+#: sampler properties kept when --sampler replaces the scene's sampler
 SAMPLER_KEEP = ("sample_count", "seed")
+#: output formats: linear (written as float32) and 8-bit sRGB
+LINEAR_SUFFIXES = (".exr", ".hdr", ".pfm")
+IMAGE_SUFFIXES = (*LINEAR_SUFFIXES, ".png", ".jpg", ".jpeg")
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("scene", help="Mitsuba scene XML file")
     from ..samplers import BUILTIN, PLUGINS
-    parser.add_argument("--sampler", default=None,
-                        help=f"sampler plugin to use instead of the scene's ({', '.join((*PLUGINS, *BUILTIN))})")
-    parser.add_argument("--spp", type=int, default=0, help="samples per pixel (0: the scene's)")
+    parser.add_argument("--sampler", default=None, metavar="SPEC",
+                        help=f"sampler to use instead of the scene's: 'name[:key=value,...]' or a JSON object, "
+                             f"e.g. vcsampler:pattern=net (plugins: {', '.join((*PLUGINS, *BUILTIN))})")
+    parser.add_argument("--spp", type=int, default=0, help="samples per pixel (default: 0, the scene's)")
     parser.add_argument("--seed", type=int, default=0, help="render seed")
-    parser.add_argument("-o", "--output", default=None, help="output image (.exr, .png, ...; default SCENE.exr)")
-    parser.add_argument("--variant", default=None, help="Mitsuba variant (default: vcsampler.variant())")
+    add_output(parser, "output image: .exr, .hdr, .pfm (linear) or .png, .jpg (sRGB) (default: SCENE with .exr)")
+    add_variant(parser)
+    add_jobs(parser, "render threads (default: one per core)")
 
 
-def switch_sampler(xml_text: str, sampler: str) -> str:
-    """The scene XML with the first sensor's sampler replaced by ``sampler`` (keeping sample_count, seed)."""
+def _property(key: str, value):
+    """The XML element of a sampler property: ``<integer>``, ``<float>``, ``<boolean>`` or ``<string>``."""
     import xml.etree.ElementTree as ET
-    root = ET.fromstring(xml_text)
+    if isinstance(value, bool):
+        tag, text = "boolean", "true" if value else "false"
+    elif isinstance(value, int):
+        tag, text = "integer", str(value)
+    elif isinstance(value, float):
+        tag, text = "float", repr(value)
+    else:
+        tag, text = "string", str(value)
+    return ET.Element(tag, {"name": key, "value": text})
+
+
+def switch_sampler(xml_text: str, sampler) -> str:
+    """The scene XML with the first sensor's sampler replaced by ``sampler`` (a spec, see
+    :mod:`vcsampler.samplers.spec`), keeping the old one's ``sample_count`` and ``seed``."""
+    import xml.etree.ElementTree as ET
+
+    from ..samplers.spec import parse_sampler
+    name, opts = parse_sampler(sampler)
+    try:
+        root = ET.fromstring(xml_text)
+    except ET.ParseError as exc:
+        raise ValueError(f"the scene is not valid XML ({exc})") from None
     sensor = root.find("sensor")
     if sensor is None:
-        raise ValueError("render: the scene has no <sensor> to switch the sampler of")
+        raise ValueError("--sampler: the scene has no <sensor> whose sampler could be replaced")
     old = sensor.find("sampler")
-    new = ET.Element("sampler", {"type": sampler})
+    new = ET.Element("sampler", {"type": name})
     if old is not None:
         for child in old:
             if child.get("name") in SAMPLER_KEEP:
@@ -40,40 +78,86 @@ def switch_sampler(xml_text: str, sampler: str) -> str:
         sensor.remove(old)
     else:
         sensor.append(new)
+    for key, value in opts.items():
+        new.append(_property(key, value))
     return ET.tostring(root, encoding="unicode")
 
 
-def run(args) -> int:
+def _check_args(args) -> tuple[Path, Path]:
+    """The scene and output paths once every option is known to be valid (nothing is loaded yet)."""
+    from ..io import check_output
+    from ..samplers.spec import parse_sampler
     scene_path = Path(args.scene)
-    if not scene_path.exists():
+    if not scene_path.is_file():
         raise FileNotFoundError(f"scene file {str(scene_path)!r} does not exist")
-    if args.spp < 0:
-        raise ValueError(f"--spp must be >= 0 (0: the scene's sample count), got {args.spp}")
-    if args.seed < 0:
-        raise ValueError(f"--seed must be >= 0, got {args.seed}")
+    if not 0 <= args.spp < 2 ** 31:
+        raise ValueError(f"--spp must be an integer in [0, 2**31) (0: the scene's sample count), got {args.spp}")
+    if not 0 <= args.seed < 2 ** 32:
+        raise ValueError(f"--seed must be an integer in [0, 2**32), got {args.seed}")
+    check_jobs(args.jobs)
+    if args.sampler is not None:
+        try:
+            parse_sampler(args.sampler)
+        except ValueError as exc:
+            raise ValueError(f"--sampler: {exc}") from None
     out = Path(args.output) if args.output else scene_path.with_suffix(".exr")
+    return scene_path, check_output(out, "-o/--output", IMAGE_SUFFIXES)
 
+
+def load_scene(scene_path: Path, sampler=None):
+    """The scene of ``scene_path`` (its sampler switched to ``sampler`` if given), loaded on one thread
+    with the plugins registered and bound; ``ValueError`` with Mitsuba's reason when it cannot load, has
+    no integrator or no sensor."""
     import mitsuba as mi
 
     from .. import samplers
+    samplers.register()
+    try:
+        if sampler:
+            resolver = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
+            resolver.prepend(str(scene_path.resolve().parent))
+            scene = mi.load_string(switch_sampler(scene_path.read_text(), sampler), parallel=False)
+        else:
+            scene = mi.load_file(str(scene_path), parallel=False)
+    except RuntimeError as exc:  # Mitsuba's parser errors: unknown plugin, bad property, ...
+        raise ValueError(f"cannot load {str(scene_path)!r}: {samplers.mitsuba_error(exc)}") from None
+    if not isinstance(scene, mi.Scene):
+        raise ValueError(f"{str(scene_path)!r} is not a scene (its root is a {type(scene).__name__})")
+    if scene.integrator() is None:
+        raise ValueError(f"{str(scene_path)!r} has no <integrator>: add one, e.g. <integrator type=\"path\"/>")
+    if not scene.sensors():
+        raise ValueError(f"{str(scene_path)!r} has no <sensor>")
+    return samplers.bind(scene)
+
+
+def _check_spp(scene, spp: int) -> None:
+    """Can the scene's sampler take ``spp`` samples per pixel (``vcsampler`` pattern ``net``: powers of two)?"""
+    if spp:
+        from ..samplers import mitsuba_error
+        try:
+            scene.sensors()[0].sampler().clone().set_sample_count(spp)
+        except (RuntimeError, ValueError) as exc:
+            raise ValueError(f"--spp {spp}: {mitsuba_error(exc)}") from None
+
+
+def run(args) -> int:
+    scene_path, out = _check_args(args)
+
+    import mitsuba as mi
+
     from ..io import atomic_write
+    from ..samplers import mitsuba_error
     from ..variants import variant
     variant(args.variant)
-    samplers.register()
-
-    resolver = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
-    resolver.prepend(str(scene_path.resolve().parent))
+    set_threads(args.jobs)
+    scene = load_scene(scene_path, args.sampler)
+    _check_spp(scene, args.spp)
     try:
-        if args.sampler:
-            scene = mi.load_string(switch_sampler(scene_path.read_text(), args.sampler))
-        else:
-            scene = mi.load_file(str(scene_path))
-    except RuntimeError as exc:  # Mitsuba's parser errors: unknown plugin, bad property, ...
-        raise ValueError(f"cannot load {str(scene_path)!r}: {exc}") from None
-    samplers.bind(scene)
-    img = mi.render(scene, spp=args.spp, seed=args.seed)
+        img = mi.render(scene, spp=args.spp, seed=args.seed)
+    except (RuntimeError, ValueError) as exc:  # e.g. a sampler that cannot serve this film or count
+        raise ValueError(f"cannot render {str(scene_path)!r}: {mitsuba_error(exc)}") from None
     bitmap = mi.Bitmap(img)
-    if out.suffix.lower() not in (".exr", ".hdr", ".pfm", ".rgbe"):  # 8-bit formats: sRGB
+    if out.suffix.lower() not in LINEAR_SUFFIXES:  # 8-bit formats: sRGB
         bitmap = bitmap.convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.UInt8, srgb_gamma=True)
     atomic_write(out, lambda tmp: bitmap.write(str(tmp)))  # synchronous (write_bitmap is async)
     sampler = scene.sensors()[0].sampler()

@@ -1,8 +1,8 @@
 """Sampler entries of the harness: ``"name"`` or ``"name:key=value,key=value"`` -> a Mitsuba sampler dict.
 
 An entry names a sampler plugin and, optionally, plugin parameters, so that one plugin with several
-option sets (``vcsampler:pattern=...``) gives several harness entries.  Values are parsed as int,
-then float, then ``true``/``false``, else kept as strings.  :data:`BUILTIN` are Mitsuba's own
+option sets (``vcsampler:pattern=...``) gives several harness entries; the grammar is the one of every
+verb (:mod:`vcsampler.samplers.spec`).  :data:`BUILTIN` are Mitsuba's own
 samplers and :data:`PEERS` the project's plugins (both from :mod:`vcsampler.samplers`);
 :func:`default_entries` is what ``vcsampler eval`` runs without ``--samplers``.
 """
@@ -12,6 +12,8 @@ import re
 from pathlib import Path
 
 from ..samplers import BUILTIN, PLUGINS
+from ..samplers.spec import parse_sampler
+from ..samplers.spec import sampler_dict as spec_sampler_dict
 
 PEERS = tuple(PLUGINS)
 #: the ``vcsampler`` option sets evaluated beside its defaults (the other base-set pattern)
@@ -21,45 +23,17 @@ VCSAMPLER_OPTIONS = ("vcsampler:pattern=net",)
 #: 1024), while ``multijitter`` matches or beats it at 1024 spp on the other three scenes.
 REFERENCE_SAMPLER = "multijitter"
 
-_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-
-
-def _value(text: str):
-    t = text.strip()
-    for conv in (int, float):
-        try:
-            return conv(t)
-        except ValueError:
-            pass
-    if t.lower() in ("true", "false"):
-        return t.lower() == "true"
-    return t
-
-
 def parse_entry(spec: str) -> tuple[str, dict]:
-    """``"name:k=v,k2=v2"`` -> ``("name", {"k": v, "k2": v2})``; ValueError for a malformed spec."""
-    if not isinstance(spec, str) or not spec.strip():
-        raise ValueError(f"sampler entry must be a non-empty string 'name' or 'name:key=value,...', got {spec!r}")
-    name, _, rest = spec.strip().partition(":")
-    if not _NAME.match(name):
-        raise ValueError(f"sampler entry {spec!r}: {name!r} is not a plugin name")
-    opts = {}
-    if rest:
-        for item in rest.split(","):
-            key, eq, val = item.partition("=")
-            key = key.strip()
-            if not eq or not _NAME.match(key) or not val.strip():
-                raise ValueError(f"sampler entry {spec!r}: option {item!r} is not key=value")
-            if key == "sample_count":
-                raise ValueError(f"sampler entry {spec!r}: sample_count is set by the harness (--spp)")
-            opts[key] = _value(val)
-    return name, opts
+    """``"name:k=v,k2=v2"`` -> ``("name", {"k": v, "k2": v2})``; ValueError for a malformed spec.
+
+    The grammar is the command line's (:func:`vcsampler.samplers.spec.parse_sampler`).
+    """
+    return parse_sampler(spec)
 
 
 def sampler_dict(spec: str, spp: int) -> dict:
     """The Mitsuba sampler plugin dict of entry ``spec`` at ``spp`` samples per pixel."""
-    name, opts = parse_entry(spec)
-    return {"type": name, "sample_count": int(spp), **opts}
+    return spec_sampler_dict(spec, spp)
 
 
 def slug(spec: str) -> str:

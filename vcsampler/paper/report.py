@@ -1,4 +1,5 @@
-"""The reproduction's ``report.md``: Table 1 against the paper, the figures and their statistics."""
+"""The reproduction's ``report.md`` (Table 1 against the paper, the figures and their statistics) and
+``table1.csv`` (Table 1, one row per method and count)."""
 from __future__ import annotations
 
 import math
@@ -10,9 +11,13 @@ from ..io import write_text
 from ..points import analysis as A
 from .data import PAPER_TABLE1, Table1
 
+#: columns of ``table1.csv``
+TABLE1_COLUMNS = ("method", "points", "instances", "rho_mean", "rho_sd", "rho_meannn_mean", "rho_meannn_sd",
+                  "paper_rho")
+
 
 def _fmt(a) -> str:
-    return f"{np.mean(a):.3f} ± {np.std(a, ddof=1) if len(a) > 1 else 0.0:.3f}"
+    return f"{np.mean(a):.3f} ± {_sd(a):.3f}"
 
 
 def _sqrt_px(d2: int) -> str:
@@ -53,11 +58,37 @@ def _difference_sentences(t: Table1) -> list[str]:
     return out
 
 
-def write_report(cfg, out: Path, t: Table1, fig_stats: dict, timings: dict, files: list[Path]) -> Path:
+def _sd(a) -> float:
+    return float(np.std(a, ddof=1)) if len(a) > 1 else 0.0
+
+
+def write_table1_csv(out: Path, t: Table1) -> Path:
+    """``out/table1.csv``: per method and point count, the mean and standard deviation of rho (min and
+    mean nearest-neighbour versions) over the instances, and the paper's value (empty for the white-noise
+    reference)."""
+    import csv
+    import io
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(TABLE1_COLUMNS)
+    for name in ("BC", "VC", "binned BC", "white noise"):
+        for j, c in enumerate(t.counts):
+            rho, rho_mean = t.rho[name][:, j], t.rho_mean[name][:, j]
+            paper = PAPER_TABLE1[name][j] if name in PAPER_TABLE1 else ""
+            w.writerow([name, c, len(rho), f"{np.mean(rho):.6f}", f"{_sd(rho):.6f}", f"{np.mean(rho_mean):.6f}",
+                        f"{_sd(rho_mean):.6f}", paper])
+    return write_text(out / "table1.csv", buf.getvalue())
+
+
+def write_report(cfg, out: Path, t: Table1, fig_stats: dict, timings: dict, files: list[Path],
+                 command: str | None = None) -> Path:
+    """``out/report.md``.  ``command``: the command line that ran the reproduction, recorded as is (the
+    Python call and its configuration when ``None``)."""
     counts = t.counts
     L = []
     L.append("# Reproduction of Table 1 and Figures 1-5\n")
-    L.append(f"Command: `vcsampler paper -o {out}{' --quick' if cfg.quick_mode else ''}` "
+    ran = f"Command: `{command}`" if command else f"Run by `vcsampler.paper.reproduce` (Python), `{cfg!r}`"
+    L.append(f"{ran} "
              f"(mask {cfg.size}x{cfg.size}, sigma {cfg.sigma}, initial density {cfg.initial_density}; "
              f"{cfg.instances} instances; best candidate with ceil({cfg.candidates:g} k) candidates for "
              f"the (k+1)-th point).  All numbers below are computed by `vcsampler.paper`, except the "
@@ -76,6 +107,7 @@ def write_report(cfg, out: Path, t: Table1, fig_stats: dict, timings: dict, file
     floor = [1.0 / cfg.size / A.max_spacing(c) for c in counts]
     L.append("| grid floor (1 px) | " + " | ".join(f"{v:.3f}" for v in floor) + " |")
     L.append("")
+    L.append("The same numbers, and the mean nearest-neighbour version, are in `table1.csv`.\n")
     L.append("Mean nearest-neighbour version (PSA's second measure), mean ± sd:\n")
     L.append("| Method | " + " | ".join(f"{c:,}" for c in counts) + " |")
     L.append("|---|" + "---|" * len(counts))

@@ -1,6 +1,7 @@
 """Reproduce the paper's evidence: Table 1 and Figures 1-5, as PNGs plus a markdown report.
 
-Entry point :func:`reproduce` (CLI ``vcsampler paper -o DIR [--quick]``).  Everything in the report
+Entry point :func:`reproduce` (CLI ``vcsampler paper -o DIR [--quick]``): Table 1 also as
+``table1.csv``, and the report records the command line that ran it.  Everything in the report
 is computed except the paper's own Table 1 values, shown for comparison
 (:data:`~vcsampler.paper.data.PAPER_TABLE1`): Table 1 in :mod:`.data`, the figures in :mod:`.figures`,
 ``report.md`` in :mod:`.report`.
@@ -22,11 +23,13 @@ from ..masks import cached_mask
 from ..points import cached_best_candidate
 from .data import PaperConfig, table1
 from .figures import figure1, figure2, figure3, figures45
-from .report import write_report
+from .report import write_report, write_table1_csv
 
 
-def reproduce(out_dir, cfg: PaperConfig | None = None, *, quick: bool = False, log=print) -> dict:
-    """Compute Table 1 and Figures 1-5 into ``out_dir`` (PNGs + ``report.md``); returns the numbers."""
+def reproduce(out_dir, cfg: PaperConfig | None = None, *, quick: bool = False, log=print,
+              command: str | None = None) -> dict:
+    """Compute Table 1 and Figures 1-5 into ``out_dir`` (PNGs, ``table1.csv`` and ``report.md``); returns
+    the numbers.  ``command``: the command line to record in the report (``vcsampler paper`` passes its own)."""
     if cfg is None:
         cfg = PaperConfig.quick() if quick else PaperConfig()
     elif quick and not cfg.quick_mode:
@@ -82,7 +85,8 @@ def reproduce(out_dir, cfg: PaperConfig | None = None, *, quick: bool = False, l
     files.extend(ps)
     timings["Figures 3-5"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_all
-    report = write_report(cfg, out, t, fig_stats, timings, files)
+    files.append(write_table1_csv(out, t))
+    report = write_report(cfg, out, t, fig_stats, timings, files, command)
     log(f"wrote {report} ({timings['total']:.1f} s)")
     return {"config": cfg, "table1": t, "figures": fig_stats, "timings": timings,
             "files": files + [report]}

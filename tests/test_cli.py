@@ -1,0 +1,228 @@
+"""The command line's one grammar (output, sampler spec, variant, jobs, help, mistyped options) and its
+bad-input rule: one line ``vcsampler VERB: error: ...`` naming the parameter, exit status 2, checked
+before any long work, nothing written."""
+import argparse
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from vcsampler.cli import COMMANDS, build_parser, main
+from vcsampler.samplers.spec import format_sampler, parse_sampler, parse_samplers, sampler_dict
+
+SCENE = """<scene version="3.0.0">{integrator}
+  <sensor type="perspective">
+    <transform name="to_world"><lookat origin="0,0,4" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="12"/></film>
+    <sampler type="{sampler}"><integer name="sample_count" value="{spp}"/></sampler>
+  </sensor><shape type="sphere"/><emitter type="constant"/></scene>"""
+
+
+def _scene(tmp_path, name="s.xml", integrator='<integrator type="path"/>', sampler="independent", spp=2):
+    p = tmp_path / name
+    p.write_text(SCENE.format(integrator=integrator, sampler=sampler, spp=spp))
+    return p
+
+
+def _error_line(capsys, verb: str) -> str:
+    """The one line on stderr of a refused command (anything else fails the test)."""
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert len(err) == 1, err
+    assert err[0].startswith(f"vcsampler {verb}: error: "), err[0]
+    return err[0]
+
+
+# ---- the sampler spec --------------------------------------------------------------------------------
+
+def test_sampler_spec_grammar():
+    assert parse_sampler("independent") == ("independent", {})
+    assert parse_sampler("vcsampler:pattern=net,mask_size=64,sigma=1.9,x=true") == (
+        "vcsampler", {"pattern": "net", "mask_size": 64, "sigma": 1.9, "x": True})
+    assert parse_sampler('{"type": "stratified", "jitter": false}') == ("stratified", {"jitter": False})
+    assert parse_sampler({"type": "zsobol", "seed": 3}) == ("zsobol", {"seed": 3})
+    assert format_sampler("vcsampler", {"sigma": 1.5, "x": False, "pattern": "net"}) == \
+        "vcsampler:sigma=1.5,x=false,pattern=net"
+    for spec in ("vcsampler:pattern=net,mask_size=64", "independent", "zsobol:seed=3"):
+        assert format_sampler(*parse_sampler(spec)) == spec
+    assert sampler_dict("vcsampler:pattern=net", 16) == {"type": "vcsampler", "sample_count": 16, "pattern": "net"}
+    assert parse_samplers("independent,vcsampler:pattern=net,mask_size=64,zsobol") == [
+        "independent", "vcsampler:pattern=net,mask_size=64", "zsobol"]
+    assert parse_samplers("vcsampler:sigma=1.9,vcsampler:mask_size=64") == ["vcsampler:sigma=1.9",
+                                                                          "vcsampler:mask_size=64"]
+    assert parse_samplers("independent  zsobol") == ["independent", "zsobol"]
+    assert parse_samplers('[{"type": "vcsampler", "pattern": "net"}, {"type": "independent"}]') == [
+        "vcsampler:pattern=net", "independent"]
+    assert parse_samplers('{"type": "vcsampler", "mask_size": 64}') == ["vcsampler:mask_size=64"]
+    for bad in ("", "9x", "vc:pattern", "vc:=3", "vc:sample_count=4", "{oops", '{"pattern": "net"}',
+                '{"type": "vc", "mask": "a,b"}', '{"type": "vc", "x": [1]}', "[]"):
+        with pytest.raises(ValueError, match="sampler"):
+            parse_samplers(bad)
+
+
+# ---- one grammar over the verbs --------------------------------------------------------------------------
+
+def test_every_verb_has_output_and_the_rendering_verbs_variant_and_jobs():
+    _, verbs = build_parser()
+    assert set(verbs) == set(COMMANDS)
+    for verb, p in verbs.items():
+        options = {s for a in p._actions for s in a.option_strings}
+        assert {"-o", "--output"} <= options, verb
+        if verb in ("render", "eval", "check"):
+            assert {"--variant", "-j", "--jobs"} <= options, verb
+    assert {"-j", "--jobs"} <= {s for a in verbs["paper"]._actions for s in a.option_strings}
+
+
+def test_help_says_each_default_once(capsys):
+    """No option's help says its default twice (the formatter adds one only where the text has none)."""
+    _, verbs = build_parser()
+    for verb, p in verbs.items():
+        formatter = p._get_formatter()
+        for action in p._actions:
+            if action.help in (None, argparse.SUPPRESS):
+                continue
+            text = formatter._expand_help(action) if action.help else ""
+            assert text.lower().count("default") <= 1, (verb, action.option_strings, text)
+            assert "(default: None)" not in text and "(default: False)" not in text
+        p.format_help()
+
+
+def test_mistyped_option_prints_the_verbs_usage(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["render", "scene.xml", "--sampe", "4"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "usage: vcsampler render" in err and "--sampe" in err and "did you mean --sampler" in err
+    with pytest.raises(SystemExit):
+        main(["eval", "-o", "x", "--smaplers", "independent"])
+    assert "usage: vcsampler eval" in capsys.readouterr().err
+
+
+def test_deprecated_spellings_still_work(capsys):
+    parser, _ = build_parser()
+    args = parser.parse_args(["eval", "--out", "somewhere"])
+    assert args.output == "somewhere"
+    assert "--out is deprecated" in capsys.readouterr().err
+    args = parser.parse_args(["check", "--json", "r.json"])
+    assert args.output == "r.json"
+
+
+# ---- bad input: one line, exit 2, nothing written ---------------------------------------------------------
+
+def test_render_refuses_bad_input_before_rendering(mi, tmp_path, capsys):
+    ok = _scene(tmp_path)
+    (tmp_path / "d.exr").mkdir()
+    cases = [
+        (["-o", str(tmp_path / "a.txt")], "-o/--output must end in"),
+        (["-o", str(tmp_path / "d.exr")], "is a folder"),
+        (["--spp", "-1"], "--spp"),
+        (["--seed", "-1"], "--seed"),
+        (["-j", "0"], "--jobs"),
+        (["--sampler", "vcsampler:pattern"], "--sampler"),
+        (["--sampler", "vcsampler:pattern=halton"], "property 'pattern' must be one of"),
+        (["--sampler", "vcsampler:pattern=net", "--spp", "3"], "power-of-two sample_count"),
+        (["--sampler", "nosuchsampler"], 'Plugin "nosuchsampler" not found'),
+        (["--variant", "no_such_variant"], "no_such_variant"),
+    ]
+    for extra, needle in cases:
+        out = tmp_path / "o.exr"
+        assert main(["render", str(ok), "-o", str(out), *extra]) == 2, extra
+        line = _error_line(capsys, "render")
+        assert needle in line, (extra, line)
+        assert not out.exists() and not list(tmp_path.glob(".o.exr*")), extra
+    (tmp_path / "file").write_text("x")
+    assert main(["render", str(ok), "-o", str(tmp_path / "file" / "o.exr")]) == 2
+    assert "file' is not a folder" in _error_line(capsys, "render")
+    assert main(["render", str(tmp_path / "missing.xml")]) == 2
+    assert "does not exist" in _error_line(capsys, "render")
+
+
+def test_render_refuses_bad_scenes(mi, tmp_path, capsys):
+    no_integrator = _scene(tmp_path, "noint.xml", integrator="")
+    assert main(["render", str(no_integrator), "-o", str(tmp_path / "o.exr")]) == 2
+    assert "has no <integrator>" in _error_line(capsys, "render")
+    zero = _scene(tmp_path, "zero.xml", sampler="vcsampler", spp=0)
+    assert main(["render", str(zero), "-o", str(tmp_path / "o.exr")]) == 2
+    assert "sample_count must be an integer in [1, 2**31), got 0" in _error_line(capsys, "render")
+    net = _scene(tmp_path, "net.xml", sampler="vcsampler", spp=3).read_text().replace(
+        '<integer name="sample_count"', '<string name="pattern" value="net"/><integer name="sample_count"')
+    (tmp_path / "net.xml").write_text(net)
+    assert main(["render", str(tmp_path / "net.xml"), "-o", str(tmp_path / "o.exr")]) == 2
+    assert "power-of-two" in _error_line(capsys, "render")
+    (tmp_path / "broken.xml").write_text("<scene version='3.0.0'><sensor")
+    assert main(["render", str(tmp_path / "broken.xml"), "-o", str(tmp_path / "o.exr")]) == 2
+    _error_line(capsys, "render")
+    assert not (tmp_path / "o.exr").exists()
+
+
+def test_render_options_and_same_bits_in_every_process(mi, tmp_path, capsys):
+    """--sampler with options, -j, an 8-bit output; two processes give byte-identical EXR files."""
+    scene = _scene(tmp_path, sampler="independent", spp=2)
+    png = tmp_path / "o.png"
+    assert main(["render", str(scene), "--sampler", "vcsampler:pattern=net,mask_size=64", "--spp", "4",
+                 "-j", "2", "-o", str(png)]) == 0
+    assert "sampler vcsampler, 4 spp" in capsys.readouterr().out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    outs = []
+    for k in range(2):
+        out = tmp_path / f"r{k}.exr"
+        cmd = [sys.executable, "-m", "vcsampler", "render", str(scene), "--sampler", "vcsampler:mask_size=64",
+               "--spp", "8", "--seed", "3", "-o", str(out)]
+        subprocess.run(cmd, check=True, capture_output=True, timeout=300)
+        outs.append(out.read_bytes())
+    assert outs[0] == outs[1]
+    img = np.array(mi.Bitmap(str(tmp_path / "r0.exr")))
+    assert img.shape[:2] == (12, 16) and np.isfinite(img).all() and img.mean() > 0
+
+
+def test_eval_and_check_refuse_unknown_patterns_before_any_work(mi, tmp_path, capsys):
+    out = tmp_path / "ev"
+    assert main(["eval", "-o", str(out), "--samplers", "vcsampler:pattern=halton", "--quick"]) == 2
+    assert "--samplers" in (line := _error_line(capsys, "eval")) and "'pattern' must be one of" in line
+    assert main(["eval", "-o", str(out), "--samplers", "vcsampler:pattern=net", "--spp", "3"]) == 2
+    assert "power-of-two" in _error_line(capsys, "eval")
+    assert main(["eval", "--samplers", "independent"]) == 2
+    assert "-o/--output" in _error_line(capsys, "eval")
+    assert not out.exists()
+    assert main(["check", "--sampler", "independent,vcsampler:pattern=halton", "--seeds", "2"]) == 2
+    line = _error_line(capsys, "check")
+    assert "--sampler" in line and "'pattern' must be one of" in line
+    assert main(["check", "--sampler", "independent", "-o", str(tmp_path / "r.txt")]) == 2
+    assert "-o/--output must end in .json" in _error_line(capsys, "check")
+
+
+def test_envlights_checks_every_output_before_writing(tmp_path, capsys):
+    out = tmp_path / "lights.xml"
+    assert main(["envlights", "sky", "--count", "8", "-o", str(out), "--png", str(tmp_path / "x.jpg")]) == 2
+    assert "--png must end in .png" in _error_line(capsys, "envlights")
+    assert not out.exists() and not list(tmp_path.iterdir())
+    assert main(["envlights", "sky", "--count", "8", "-o", str(tmp_path / "l.txt")]) == 2
+    assert "-o/--output must end in .xml or .json" in _error_line(capsys, "envlights")
+
+
+def test_unwritable_output_names_the_file_not_a_temporary_one(tmp_path, capsys):
+    """A write that fails (here: the output path is taken by a folder at write time) names the file the
+    user asked for and leaves no temporary file."""
+    from vcsampler.io import write_text
+    target = tmp_path / "out.json"
+    target.mkdir()
+    with pytest.raises(OSError) as exc:
+        write_text(target, "{}")
+    assert exc.value.filename == str(target) and ".tmp" not in str(exc.value)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
+    (tmp_path / "blocker").write_text("")
+    with pytest.raises(OSError) as exc:
+        write_text(tmp_path / "blocker" / "x.json", "{}")
+    assert exc.value.filename == str(tmp_path / "blocker" / "x.json")
+    assert main(["mask", "--size", "8", "-o", str(tmp_path / "blocker" / "m.npy")]) == 2
+    assert "blocker' is not a folder" in _error_line(capsys, "mask")
+    assert main(["paper", "-o", str(tmp_path / "blocker"), "--quick"]) == 2
+    assert "is a file, not a folder" in _error_line(capsys, "paper")
+
+
+def test_check_writes_json_with_output(jit_variant, tmp_path, capsys):
+    out = tmp_path / "r.json"
+    assert main(["check", "--sampler", '{"type": "independent"}', "--spp", "4", "--dims", "2", "--seeds", "4",
+                 "-o", str(out)]) in (0, 1)
+    assert json.loads(out.read_text())["sampler"] == "independent"
