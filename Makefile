@@ -3,7 +3,7 @@
 PY := .venv/bin/python
 OUT ?= out
 
-.PHONY: demo test lint setup bench clean
+.PHONY: demo test lint setup bench wheel-check clean
 
 demo: setup
 	$(PY) -m vcsampler mask --size 128 --sigma 1.5 --seed 0 -o $(OUT)/mask.exr --plot
@@ -17,6 +17,10 @@ lint: setup
 
 setup:
 	@bash scripts/setup.sh
+
+# a non-editable install (built wheel, fresh venv) passes the tests (without the slow ones)
+wheel-check:
+	bash scripts/check_wheel.sh
 
 bench: setup
 	$(PY) eval/bench_mask.py
