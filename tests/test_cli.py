@@ -86,6 +86,8 @@ def test_help_says_each_default_once(capsys):
             assert text.lower().count("default") <= 1, (verb, action.option_strings, text)
             assert "(default: None)" not in text and "(default: False)" not in text
         p.format_help()
+    render_help = verbs["render"].format_help()
+    assert "render seed (default: 0)" in " ".join(render_help.split())  # a 0 default is said too
 
 
 def test_mistyped_option_prints_the_verbs_usage(capsys):

@@ -148,6 +148,41 @@ def test_exr_roundtrip(tmp_path):
     assert [f.name for f in tmp_path.iterdir()] == ["sky.exr"]   # no temporary file left
 
 
+@pytest.mark.parametrize("suffix", [".hdr", ".pfm"])
+def test_hdr_and_pfm_roundtrip_and_agree_with_mitsuba(tmp_path, suffix):
+    """Every format of Mitsuba's envmap emitter goes through the one image layer: PFM is exact, Radiance
+    HDR (8-bit mantissas, shared exponent) within its 2**-8 relative quantum; Mitsuba reads what we wrote
+    as the same image."""
+    import mitsuba as mi
+    img = E.sky_envmap(40, 20, clouds=0.4, seed=2)
+    p = E.write_envmap(tmp_path / f"sky{suffix}", img)
+    back = E.read_envmap(p)
+    assert back.dtype == np.float32 and back.shape == (20, 40, 3)
+    if suffix == ".pfm":
+        np.testing.assert_array_equal(back, img)
+    else:
+        assert np.all(np.abs(back - img) <= img.max(axis=-1, keepdims=True) * 2.0 ** -7)
+    theirs = np.array(mi.Bitmap(str(p)), dtype=np.float32).reshape(back.shape)
+    np.testing.assert_array_equal(theirs, back)
+    assert [f.name for f in tmp_path.iterdir()] == [p.name]   # no temporary file left
+    (tmp_path / f"junk{suffix}").write_bytes(b"not an image")
+    with pytest.raises(ValueError, match=f"not a readable \\{suffix} file"):
+        E.read_envmap(tmp_path / f"junk{suffix}")
+
+
+def test_envlights_cli_reads_every_format(tmp_path, capsys):
+    from vcsampler.cli import main
+    img = E.sky_envmap(64, 32, seed=1)
+    counts = []
+    for suffix in (".exr", ".pfm"):
+        E.write_envmap(tmp_path / f"sky{suffix}", img)
+        out = tmp_path / f"l{suffix}.json"
+        assert main(["envlights", str(tmp_path / f"sky{suffix}"), "--count", "16", "-o", str(out),
+                     "--png", "none"]) == 0
+        counts.append(out.read_text())
+    assert counts[0] == counts[1]   # the same map in two formats: the same lights
+
+
 def _write_raw(path, channels):
     import OpenEXR
     with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, channels) as f:
@@ -170,7 +205,7 @@ def test_wrong_exr_files_raise(tmp_path):
     with pytest.raises(ValueError, match="not a readable OpenEXR"):
         E.read_envmap(tmp_path / "junk.exr")
     (tmp_path / "map.png").write_bytes(b"png")
-    with pytest.raises(ValueError, match=r"\(\.exr\)"):
+    with pytest.raises(ValueError, match=r"\(\.exr\), Radiance HDR \(\.hdr\) or PFM \(\.pfm\)"):
         E.read_envmap(tmp_path / "map.png")
     with pytest.raises(FileNotFoundError):
         E.read_envmap(tmp_path / "missing.exr")
