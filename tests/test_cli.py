@@ -186,6 +186,9 @@ def test_eval_and_check_refuse_unknown_patterns_before_any_work(mi, tmp_path, ca
     assert "power-of-two" in _error_line(capsys, "eval")
     assert main(["eval", "--samplers", "independent"]) == 2
     assert "-o/--output" in _error_line(capsys, "eval")
+    (tmp_path / "taken").write_text("")
+    assert main(["eval", "-o", str(tmp_path / "taken"), "--samplers", "independent"]) == 2
+    assert "is a file, not a folder" in _error_line(capsys, "eval")
     assert not out.exists()
     assert main(["check", "--sampler", "independent,vcsampler:pattern=halton", "--seeds", "2"]) == 2
     line = _error_line(capsys, "check")

@@ -58,9 +58,13 @@ def config_from_args(args):
 
     from ..harness import entries, runner, scenes
     base = runner.QUICK if args.quick else runner.FULL
+    from ..io import check_output_dir
     from ..samplers.spec import parse_samplers
     if args.output is None:
         raise ValueError("-o/--output: give the output folder of the report")
+    check_output_dir(args.output, "-o/--output")
+    if args.cache:
+        check_output_dir(args.cache, "--cache")
     check_jobs(args.jobs)
     sc = tuple(t for t in args.scenes.replace(",", " ").split()) if args.scenes else scenes.SCENES
     for s in sc:
