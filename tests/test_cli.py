@@ -195,6 +195,12 @@ def test_eval_and_check_refuse_unknown_patterns_before_any_work(mi, tmp_path, ca
     assert "--sampler" in line and "'pattern' must be one of" in line
     assert main(["check", "--sampler", "independent", "-o", str(tmp_path / "r.txt")]) == 2
     assert "-o/--output must end in .json" in _error_line(capsys, "check")
+    before = mi.variant()
+    try:  # --variant switches the process's variant: switch back for the tests after this one
+        assert main(["check", "--sampler", "independent", "--variant", "scalar_rgb", "--seeds", "2"]) == 2
+        assert "needs an llvm_* or cuda_* variant" in _error_line(capsys, "check")
+    finally:
+        mi.set_variant(before)
 
 
 def test_envlights_checks_every_output_before_writing(tmp_path, capsys):

@@ -70,13 +70,15 @@ def sampler_dict(spec: str | dict, spp: int, width: int, height: int) -> dict:
 
 
 def load_sampler(spec: str | dict, spp: int, width: int, height: int):
-    """Load the sampler (registering our plugins first); raises ValueError for an unknown plugin."""
+    """Load the sampler (registering our plugins first); raises ValueError for an unknown plugin, options
+    the plugin refuses, or a scalar variant (the battery draws wavefronts)."""
     import mitsuba as mi
 
     from ..samplers import register
     name = variant()
     if not (name.startswith("llvm_") or name.startswith("cuda_")):
-        raise RuntimeError(f"vcsampler check draws wavefronts and needs an llvm_* or cuda_* variant, not {name!r}")
+        raise ValueError(f"variant: vcsampler check draws wavefronts and needs an llvm_* or cuda_* variant, "
+                         f"not {name!r}")
     register()
     d = sampler_dict(spec, spp, width, height)
     try:

@@ -8,8 +8,8 @@ for every lane, the pixel it renders and the index of its sample in that pixel (
   ``Create(ParameterDictionary)``): it returns a frozen parameter object, checked on reading;
 * ``_configure(params)``, ``_seed_pixels(lx, ly)``, ``_on_sample_count()`` and ``_sample_1d()`` /
   ``_sample_2d()``, computing values with the array helpers of :class:`JitOps` / :class:`NumpyOps`,
-  which let the same arithmetic run on Dr.Jit arrays (wavefront variants) and on 1-element numpy
-  arrays (scalar variants).
+  which let the same arithmetic run on Dr.Jit arrays (wavefront variants) and on numpy arrays
+  (scalar variants).  ``_sample_1d`` / ``_sample_2d`` must be elementwise functions of the lane state.
 
 ``mi.Sampler`` is a different (nanobind) class in every Mitsuba variant and accepts no second base
 class, so :func:`variant_class` specialises a plugin for the active variant: it builds (once per
@@ -22,7 +22,14 @@ the kernel): ``_dim`` (dimension counter), ``_key`` (hash of the ``seed`` proper
 seed), ``_rkey`` (``_key`` combined with the round, see below), ``_jbase`` and per lane ``_s`` (the
 sample index of the lane in its pixel is ``_jbase + _s``), ``_pixkey`` (a hash of the absolute pixel
 coordinates) plus what the plugin adds in ``_seed_pixels``.  Constant tables live in ``_tables``
-(a plain holder outside the traversed attributes).
+(a plain holder outside the traversed attributes), and so does the film the sampler is bound to, re-read
+at every ``seed()`` (a film changed after binding re-binds the sampler).
+
+Scalar variants seed one pixel at a time and draw its samples one call at a time (see
+:mod:`vcsampler.samplers.binding`).  A call there is a lookup: the first draw of a (round, dimension,
+1D/2D) in a square tile of pixels sets the lane state to every sample of every pixel of the tile (numpy
+arrays), runs the plugin's ``_sample_1d`` / ``_sample_2d`` once, and keeps the values; the same
+elementwise arithmetic, so the same bits as one lane at a time, and as the wavefront variants.
 
 Rounds: the ``sample_count`` samples of a pixel form one stratified *round*.  Mitsuba's multi-pass
 renders step through the round (pass ``k`` holds samples ``k * spp_per_pass ...``), so a multi-pass
