@@ -1,4 +1,4 @@
-# The two README commands.  Each does its own setup (scripts/setup.sh: .venv, pip install -e .[test],
+# The two README commands.  Each does its own setup (scripts/setup.sh: .venv, pip install -e .[test] and .[denoise],
 # Debian's libllvm19 when Dr.Jit's libLLVM is missing or older than 17).
 PY := .venv/bin/python
 OUT ?= out

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One-time (idempotent) setup on a fresh Debian machine: a virtual environment in the checkout with
-# vcsampler installed in editable mode, and Debian's libllvm19 when Dr.Jit's LLVM backend would
+# vcsampler installed in editable mode (extras test and, when it installs, denoise), and Debian's libllvm19 when Dr.Jit's LLVM backend would
 # otherwise load a libLLVM older than 17 (14/15/16 abort with "LLVM ERROR: Cannot select ... fminimum").
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,6 +15,9 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     echo "[setup] pip install -e .[test]"
     "$VENV/bin/python" -m pip install -q --upgrade pip >/dev/null 2>&1 || true
     "$VENV/bin/python" -m pip install -q -e ".[test]"
+    # optional: the denoiser measures of `vcsampler eval` (pyoidn); the harness runs without them
+    "$VENV/bin/python" -m pip install -q -e ".[denoise]" >/dev/null 2>&1 \
+        || echo "[setup] pyoidn not installed: vcsampler eval will leave out the MSE after OIDN"
     touch "$stamp"
 fi
 # Which libLLVM would Dr.Jit load?  Ask in a subprocess: the probe itself never compiles a kernel.

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from vcsampler.harness import entries, references, report, runner, scenes
+from vcsampler.harness import entries, references, report, runner, scenes, sources
 
 
 @pytest.fixture(scope="module")
@@ -101,16 +101,14 @@ def test_run_resume_report(mi_variant, tmp_path):
 
 @pytest.mark.slow
 def test_render_is_deterministic_across_processes(mi_variant, tmp_path):
-    """Two spawned workers give the same measurements as the single-process run of the same seeds."""
+    """Two spawned workers give the same measurements, to the bit, as the single-process run."""
     a = runner.run(_cfg(tmp_path / "a", samplers=("stratified",), seeds=1))
     b = runner.run(_cfg(tmp_path / "b", jobs=2, samplers=("stratified",), seeds=1))
     def key(r):
         return r["scene"], r["sampler"], r["spp"], r["seed"]
-    ma = {key(r): r["mse"] for r in a["records"]}
-    mb = {key(r): r["mse"] for r in b["records"]}
-    assert ma.keys() == mb.keys()
-    for k in ma:  # up to float accumulation order
-        assert mb[k] == pytest.approx(ma[k], rel=1e-4)
+    ma = {key(r): {k: v for k, v in r.items() if k != "time_s"} for r in a["records"]}
+    mb = {key(r): {k: v for k, v in r.items() if k != "time_s"} for r in b["records"]}
+    assert ma == mb
 
 
 def test_verdict_and_criteria_logic():
@@ -163,9 +161,15 @@ def test_cli_bad_input(mi_variant, tmp_path, capsys):
 
 
 def test_reference_cache_roundtrip(mi_variant, tmp_path):
-    img, meta = references.cached_reference(tmp_path, "soft_shadow", 16, 32, batches=2)
-    path = references.reference_path(tmp_path, "soft_shadow", 16, 32)
-    assert path.exists()
-    img2, meta2 = references.cached_reference(tmp_path, "soft_shadow", 16, 32, batches=2)
+    src = sources.BuiltinScene("soft_shadow", 16, mi_variant)
+    img, meta = references.cached_reference(tmp_path, src, 32, batches=2)
+    path = references.reference_path(tmp_path, src.key, references.ref_key("multijitter", 32, 2))
+    assert path.exists() and references.batch_path(tmp_path, src.key, "multijitter32x2", 1).exists()
+    img2, meta2 = references.cached_reference(tmp_path, src, 32, batches=2)
     assert np.array_equal(img, img2) and meta == meta2
-    assert meta["spp_per_batch"] == 16 and meta["batches"] == 2
+    assert meta["spp_per_batch"] == 16 and meta["batches"] == 2 and meta["sampler"] == "multijitter"
+    # the mean of the cached batches, and the batch variance as its error estimate
+    batches = [references.read_exr(references.batch_path(tmp_path, src.key, "multijitter32x2", b))[0]
+               for b in range(2)]
+    np.testing.assert_array_equal(img, np.mean(np.stack(batches), axis=0).astype(np.float32))
+    assert meta["mse_estimate"] == pytest.approx(references.batch_mse(np.stack(batches))[0])

@@ -7,6 +7,9 @@ and renamed into place, so a reader never sees a half-written file and an interr
 the old file (or none).
 
 * :func:`atomic_write`, :func:`write_text`, :func:`write_npy` -- atomic writes.
+* :func:`file_lock` -- an exclusive lock on a lock file (``flock``), so that several processes, runs
+  or cluster workers sharing a cache never do the same work at once; the kernel releases it when
+  its holder dies, so a killed worker leaves no stale lock.
 * :func:`cache_dir` -- ``$VCSAMPLER_CACHE`` or ``~/.cache/vcsampler``: masks, best-candidate sets,
   anything expensive that is generated once.
 * :func:`check_output`, :func:`check_output_dir` -- is an output path writable?  Asked before any
@@ -19,13 +22,17 @@ the old file (or none).
 """
 from __future__ import annotations
 
+import contextlib
+import json
 import os
+import socket
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_write", "check_output", "check_output_dir", "write_text", "write_npy", "cache_dir",
+__all__ = ["atomic_write", "check_output", "check_output_dir", "write_text", "write_npy", "file_lock", "cache_dir",
            "read_rgb_image", "write_rgb_image", "read_rgb_exr", "write_rgb_exr", "write_png", "save_figure"]
 
 
@@ -128,6 +135,74 @@ def write_npy(path, array) -> Path:
         with open(tmp, "wb") as f:
             np.save(f, array, allow_pickle=False)
     return atomic_write(path, write)
+
+
+@contextlib.contextmanager
+def file_lock(path, poll_s: float = 0.05):
+    """Hold an exclusive lock on the lock file ``path`` for the ``with`` block (waiting for it).
+
+    The lock is ``flock(LOCK_EX)`` on the open file: the kernel drops it when the holder's process
+    ends in any way (``kill -9`` included), so a dead holder never leaves a stale lock, on a local
+    file system and on NFS v4 (where Linux maps ``flock`` to byte-range locks).  The file is created
+    with the permissions of :func:`atomic_write`, holds the holder's host and pid as JSON (for
+    people and tests: which process is working on what), and is removed on release.  Because a
+    waiter may have opened the file just before the holder removed it, a lock taken on a file that
+    is no longer the one at ``path`` is dropped and taken again.  ``poll_s``: the wait between
+    attempts while another process holds it.
+    """
+    import fcntl
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666 & ~_umask())
+        try:
+            while True:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                    break
+                except BlockingIOError:
+                    time.sleep(poll_s)
+            try:
+                same = os.stat(path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+        except BaseException:
+            os.close(fd)
+            raise
+        if same:
+            break
+        os.close(fd)  # the holder before us removed that file: lock the one now at ``path``
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, json.dumps({"host": socket.gethostname(), "pid": os.getpid()}).encode())
+        yield path
+    finally:
+        try:
+            os.unlink(path)
+        except FileNotFoundError:
+            pass
+        os.close(fd)  # unlink first, then release: a waiter that wins the lock re-checks the path
+
+
+def lock_holder(path) -> dict | None:
+    """``{"host": ..., "pid": ...}`` of the process holding the lock file ``path``, or None when free."""
+    import fcntl
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except FileNotFoundError:
+        return None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            try:
+                return json.loads(os.read(fd, 4096).decode() or "null")
+            except ValueError:
+                return {}
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return None
+    finally:
+        os.close(fd)
 
 
 def cache_dir() -> Path:

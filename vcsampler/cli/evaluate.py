@@ -11,7 +11,11 @@ DESCRIPTION = (
     "default): a re-run resumes. --quick: 64x64 films, spp 1/4/16/64, 8 seeds, 4096-spp references "
     "(a few minutes on 2 cores). Default (full): 128x128, spp 1..256, 8 seeds, 16384-spp references. "
     "The report also gets the sampler test battery of every entry (--no-battery to skip) and, with the "
-    "envmap scene, the environment-lighting section of eval/envlights.py (--no-envlights to skip).")
+    "envmap scene, the environment-lighting section of eval/envlights.py (--no-envlights to skip). "
+    "--scene FILE.xml benchmarks any Mitsuba 3 scene file (repeatable; -D key=value for its parameters, "
+    "--size W H and --crop X Y W H for its film, --reference for a reference of your own). With pyoidn "
+    "installed (pip install -e '.[denoise]') every render is also measured after Intel Open Image Denoise. "
+    "--dask ADDRESS runs the renders on a Dask distributed cluster whose workers share the cache folder.")
 
 
 def _int_list(text: str) -> list[int]:
@@ -26,7 +30,18 @@ def _int_list(text: str) -> list[int]:
 
 def add_arguments(p) -> None:
     add_output(p, "output folder of the report (required)", metavar="DIR", deprecated=("--out",))
-    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: all four)")
+    p.add_argument("--scenes", default=None,
+                   help="comma-separated built-in scenes (default: all four, unless --scene is given)")
+    p.add_argument("--scene", action="append", default=None, metavar="FILE.xml",
+                   help="a Mitsuba 3 scene file to benchmark, any integrator (repeatable; a built-in scene name "
+                        "works too); relative paths in it resolve against its folder")
+    p.add_argument("-D", dest="defines", action="append", default=[], metavar="KEY=VALUE",
+                   help="a $KEY parameter of the --scene files, as mitsuba -D (repeatable; every file must use it)")
+    p.add_argument("--crop", type=int, nargs=4, default=None, metavar=("X", "Y", "W", "H"),
+                   help="render only this window of the --scene files' film (pixels of the film after --size)")
+    p.add_argument("--reference", action="append", default=None, metavar="FILE.exr",
+                   help="use this RGB OpenEXR image as the reference of a --scene file instead of rendering one "
+                        "(repeatable: the k-th goes with the k-th --scene file)")
     p.add_argument("--samplers", default=None,
                    help="samplers, comma separated, each 'name' or 'name:key=value,...', or a JSON object or "
                         "array of objects (default: every available sampler, vcsampler once per base-set "
@@ -34,10 +49,20 @@ def add_arguments(p) -> None:
     p.add_argument("--spp", default=None,
                    help="comma-separated requested sample counts (default: 1,2,4,...,256; quick: 1,4,16,64)")
     p.add_argument("--seeds", type=int, default=None, help="number of seeds 0..K-1 (default: 8)")
-    p.add_argument("--size", type=int, default=None,
-                   help="film width and height in pixels (default: 128; quick: 64)")
+    p.add_argument("--size", type=int, nargs="+", default=None, metavar="N",
+                   help="film size in pixels: N (built-in scenes N x N; --scene files N wide, the height keeping "
+                        "the film's aspect ratio) or W H (--scene files only) (default: 128; quick: 64)")
     p.add_argument("--ref-spp", type=int, default=None,
                    help="reference samples per pixel (default: 16384; quick: 4096)")
+    p.add_argument("--ref-sampler", default=None,
+                   help="sampler of the rendered references, 'name' or 'name:key=value,...' (default: multijitter)")
+    p.add_argument("--ref-batches", type=int, default=None,
+                   help="independent batches of each reference, for its error estimate (default: 4)")
+    p.add_argument("--dask", default=None, metavar="ADDRESS",
+                   help="run the references and renders as tasks on this Dask scheduler (e.g. tcp://host:8786); "
+                        "the cache folder must be shared by the workers (default: local processes)")
+    p.add_argument("--no-denoise", action="store_true",
+                   help="leave out the MSE after Intel Open Image Denoise (measured when pyoidn is installed)")
     add_jobs(p, "parallel worker processes (default: CPU count, at most 4)")
     add_variant(p)
     p.add_argument("--cache", default=None, help="render/reference cache folder (default: DIR/cache)")
@@ -56,7 +81,7 @@ def config_from_args(args):
     import os
     from pathlib import Path
 
-    from ..harness import entries, runner, scenes
+    from ..harness import denoise, entries, references, runner, scenes, sources
     base = runner.QUICK if args.quick else runner.FULL
     from ..io import check_output_dir
     from ..samplers.spec import parse_samplers
@@ -66,9 +91,26 @@ def config_from_args(args):
     if args.cache:
         check_output_dir(args.cache, "--cache")
     check_jobs(args.jobs)
-    sc = tuple(t for t in args.scenes.replace(",", " ").split()) if args.scenes else scenes.SCENES
+    builtin = list(args.scenes.replace(",", " ").split()) if args.scenes else ([] if args.scene else
+                                                                                  list(scenes.SCENES))
+    files = []
+    for s in args.scene or []:
+        if s in scenes.SCENES and not Path(s).exists():
+            builtin.append(s)
+        else:
+            files.append(s)
+    sc = tuple(dict.fromkeys(builtin))
     for s in sc:
         scenes.check_scene(s)
+    size, film = _size(args.size, base["size"], bool(sc))
+    defines = tuple(sources.parse_define(d) for d in args.defines)
+    if (defines or args.crop or args.reference) and not files:
+        raise ValueError("-D, --crop and --reference apply to --scene files; no --scene file was given")
+    refs = list(args.reference or [])
+    if refs and len(refs) != len(files):
+        raise ValueError(f"--reference must be given once per --scene file ({len(files)}), got {len(refs)}")
+    specs = tuple(sources.SceneSpec(path=f, params=defines, film=film, crop=tuple(args.crop) if args.crop else None,
+                                    reference=refs[i] if refs else None) for i, f in enumerate(files))
     spp = tuple(_int_list(args.spp)) if args.spp else tuple(base["spp"])
     avail = entries.available_plugins()
     if args.samplers:
@@ -95,17 +137,45 @@ def config_from_args(args):
             except ValueError as exc:
                 missing.append(f"{e} (does not load: {str(exc).splitlines()[-1][:160]})")
         samplers = tuple(samplers)
+    ref_sampler = entries.REFERENCE_SAMPLER
+    if args.ref_sampler:
+        try:
+            (ref_sampler,) = parse_samplers(args.ref_sampler)
+        except ValueError as exc:
+            raise ValueError(f"--ref-sampler: give one sampler ({exc})") from None
+        if entries.plugin_name(ref_sampler) not in avail:
+            raise ValueError(f"--ref-sampler: plugin {entries.plugin_name(ref_sampler)!r} is not available "
+                             f"(available: {', '.join(sorted(avail))})")
     jobs = args.jobs if args.jobs is not None else max(1, min(4, os.cpu_count() or 1))
     cache = args.cache or str(Path(args.output) / "cache")
-    return runner.EvalConfig(
-        scenes=sc, samplers=samplers,
+    cfg = runner.EvalConfig(
+        scenes=sc, scene_files=specs, samplers=samplers,
         spp=spp,
         seeds=args.seeds if args.seeds is not None else base["seeds"],
-        size=args.size if args.size is not None else base["size"],
-        ref_spp=args.ref_spp if args.ref_spp is not None else base["ref_spp"],
-        out=str(args.output), cache=cache, jobs=jobs, quick=bool(args.quick),
-        progress=not args.no_progress, extra={"missing_samplers": missing},
-        battery=not args.no_battery, envlights=not args.no_envlights)
+        size=size, ref_spp=args.ref_spp if args.ref_spp is not None else base["ref_spp"],
+        ref_batches=args.ref_batches if args.ref_batches is not None else references.DEFAULT_BATCHES,
+        ref_sampler=ref_sampler, out=str(args.output), cache=cache, jobs=jobs, quick=bool(args.quick),
+        progress=not args.no_progress,
+        extra={"missing_samplers": missing, "denoise_off": bool(args.no_denoise)},
+        battery=not args.no_battery, envlights=not args.no_envlights,
+        denoise=(not args.no_denoise) and denoise.available(), dask=args.dask)
+    runner.scene_sources(cfg)  # every scene file and reference checked here, before any work
+    return cfg
+
+
+def _size(values, default: int, builtin: bool) -> tuple[int, tuple | None]:
+    """``--size`` -> ``(harness size, film (W, H) of the scene files or None)``."""
+    from ..harness import scenes
+    if values is None:
+        return default, None
+    if len(values) == 1:
+        return scenes.check_size(values[0]), None
+    if len(values) != 2:
+        raise ValueError(f"--size must be N or W H, got {len(values)} numbers")
+    w, h = (scenes.check_size(v) for v in values)
+    if builtin and w != h:
+        raise ValueError(f"--size {w} {h}: the built-in scenes are square; give --size N, or only --scene files")
+    return w, (w, h)
 
 
 def run(args) -> int:
@@ -113,8 +183,10 @@ def run(args) -> int:
     from ..variants import variant
     variant(args.variant)
     cfg = config_from_args(args)
-    print(f"vcsampler eval: {len(cfg.scenes)} scenes x {len(cfg.samplers)} samplers x spp {list(cfg.spp)} "
-          f"x {cfg.seeds} seeds at {cfg.size}px, {cfg.jobs} jobs; cache {cfg.cache}")
+    where = f"Dask scheduler {cfg.dask}" if cfg.dask else f"{cfg.jobs} jobs"
+    print(f"vcsampler eval: {len(cfg.scenes) + len(cfg.scene_files)} scenes x {len(cfg.samplers)} samplers x "
+          f"spp {list(cfg.spp)} x {cfg.seeds} seeds at {cfg.size}px, {where}; "
+          f"denoiser {'on' if cfg.denoise else 'off'}; cache {cfg.cache}")
     data, path = pipeline.evaluate(cfg)
     print(f"vcsampler eval: {data['rendered']} renders in {data['wall_s']:.0f} s; report: {path}")
     return 0

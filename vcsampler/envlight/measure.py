@@ -64,7 +64,7 @@ class Shader:
         import mitsuba as mi
         self.mi, self.dr = mi, dr
         self.scene_dict = dict(scene_dict)
-        self.scene = mi.load_dict(self.scene_dict)
+        self.scene = mi.load_dict(self.scene_dict, parallel=False)
         sensor = self.scene.sensors()[0]
         w, h = sensor.film().crop_size()
         self.width, self.height = int(w), int(h)
@@ -119,7 +119,7 @@ class Shader:
         mi, dr = self.mi, self.dr
         # the same geometry and camera plus the envmap
         sky = {"type": "envmap", "bitmap": mi.Bitmap(np.ascontiguousarray(img, dtype=np.float32))}
-        scene = mi.load_dict(dict(self.scene_dict, sky=sky))
+        scene = mi.load_dict(dict(self.scene_dict, sky=sky), parallel=False)
         ctx = mi.BSDFContext()
         if spp < 2:
             raise ValueError("spp must be >= 2 (two halves estimate the reference's noise)")

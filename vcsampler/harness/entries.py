@@ -84,9 +84,12 @@ def code_tag(spec: str) -> str:
 
 
 def load_scene(d: dict):
-    """Load a scene dict through :func:`vcsampler.samplers.load_dict` (binds the film to our samplers)."""
+    """Load a scene dict through :func:`vcsampler.samplers.load_dict` (binds the film to our samplers).
+
+    Serially (``parallel=False``): Mitsuba's parallel loading can order the emitters differently in
+    every process, and with them the image rendered for a given seed."""
     from .. import samplers
-    return samplers.load_dict(d)
+    return samplers.load_dict(d, parallel=False)
 
 
 def default_entries(available: set[str] | None = None) -> list[str]:

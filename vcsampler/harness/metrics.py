@@ -22,7 +22,8 @@ Measures:
 * :func:`tiling_ratio` -- mean power on the frequency lattice of a spatial period ``p``
   (bins whose indices are multiples of ``W/p`` and ``H/p``, DC excluded) over the mean power off
   it: 1 for error without a ``p``-periodic component, > 1 when a tiled mask shows through.
-* :func:`loglog_slope`, :func:`mean_ci` -- convergence slope and t-based confidence intervals.
+* :func:`loglog_slope`, :func:`mean_ci` -- convergence slope and t-based confidence intervals;
+  :func:`ratio_ci` -- the ratio of two independent means with its interval.
 """
 from __future__ import annotations
 
@@ -201,6 +202,28 @@ def mean_ci(values, level: float = 0.95) -> tuple[float, float]:
     from scipy import stats
     t = float(stats.t.ppf(0.5 + level / 2, v.size - 1))
     return float(v.mean()), t * float(v.std(ddof=1)) / math.sqrt(v.size)
+
+
+def ratio_ci(a, b, level: float = 0.95) -> tuple[float, float, float]:
+    """``(mean(a) / mean(b), low, high)``: the ratio of the means of two independent samples and its
+    two-sided ``level`` interval, from the delta method on the log ratio,
+    ``var(log r) ~ s_a^2 / (n_a mean_a^2) + s_b^2 / (n_b mean_b^2)``, with Welch-Satterthwaite degrees
+    of freedom.  NaN when either sample has fewer than two values or a mean that is not positive."""
+    x = np.asarray(a, dtype=np.float64)
+    y = np.asarray(b, dtype=np.float64)
+    x, y = x[np.isfinite(x)], y[np.isfinite(y)]
+    nan = (float("nan"),) * 3
+    if x.size < 2 or y.size < 2 or x.mean() <= 0 or y.mean() <= 0:
+        return nan
+    from scipy import stats
+    va = x.var(ddof=1) / (x.size * x.mean() ** 2)
+    vb = y.var(ddof=1) / (y.size * y.mean() ** 2)
+    r = float(x.mean() / y.mean())
+    if va + vb == 0:
+        return r, r, r
+    df = (va + vb) ** 2 / (va ** 2 / (x.size - 1) + vb ** 2 / (y.size - 1))
+    half = float(stats.t.ppf(0.5 + level / 2, df)) * math.sqrt(va + vb)
+    return r, r * math.exp(-half), r * math.exp(half)
 
 
 def measure(render, reference, sigmas=(1.0, 2.0), periods=()) -> dict:

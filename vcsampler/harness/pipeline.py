@@ -16,4 +16,4 @@ def evaluate(cfg: runner.EvalConfig) -> tuple[dict, Path]:
     """Run the three stages for ``cfg``; returns the collected data and the path of ``report.md``."""
     data = runner.run(cfg)
     data["sections"] = sections.compute(cfg)
-    return data, report.write_report(data, cfg.out)
+    return data, report.write_report(data, cfg.out, progress=cfg.progress)

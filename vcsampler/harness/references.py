@@ -1,13 +1,18 @@
 """Converged reference renders, cached as OpenEXR, each with an estimate of its own error.
 
 A reference is the mean of ``batches`` independent renders of ``spp / batches`` samples per pixel
-with :data:`~vcsampler.harness.entries.REFERENCE_SAMPLER` (``multijitter``) and seeds
-``REFERENCE_SEED + b`` (far from the evaluation seeds 0, 1, ...).  The batches are independent
+with a sampler entry (:data:`~vcsampler.harness.entries.REFERENCE_SAMPLER`, ``multijitter``, unless
+the run names another) and seeds ``REFERENCE_SEED + b`` (far from the evaluation seeds 0, 1, ...).
+Each batch is a task of its own (:func:`render_batch`, cached in ``references/<scene>_<key>/``), so
+the batches of one reference spread over the workers; :func:`combine` averages them.  The batches are independent
 randomisations of the same estimator, so the variance of their mean, per pixel, is estimated
 without bias by ``s_b^2 / batches`` (``s_b^2`` the sample variance of the batch luminances); its
 mean over the pixels, :func:`batch_mse`, is the reference's expected MSE.  Every measured MSE is
 inflated by that amount (``E|I - R|^2 = MSE(I) + MSE(R)`` for independent I, R), so the report
 prints it beside the smallest MSE measured.
+
+A user's own reference of a scene file (:func:`user_reference`) is checked (size, channels, NaN) and
+copied into the cache under the hash of its contents; its error is unknown (``mse_estimate`` None).
 """
 from __future__ import annotations
 
@@ -18,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from ..io import read_rgb_exr, write_rgb_exr, write_text
-from . import entries, metrics, scenes
+from . import entries, metrics
+from .sources import render_threads
 
 REFERENCE_SEED = 1_000_003
 DEFAULT_BATCHES = 4
@@ -51,46 +57,100 @@ def read_exr(path) -> tuple[np.ndarray, dict]:
     return img, meta
 
 
-def render_reference(scene_name: str, size: int, spp: int, assets_dir, batches: int = DEFAULT_BATCHES):
-    """Render a reference: ``(image (H, W, 3) float32, metadata dict)``.
+def ref_key(sampler: str, spp: int, batches: int) -> str:
+    """The part of the cache paths that names a rendered reference: sampler entry, total spp, batches."""
+    return f"{entries.slug(sampler)}{int(spp)}x{int(batches)}"
 
-    ``spp`` is the total; each batch gets ``spp // batches`` (rounded up by the sampler as it
-    likes: the metadata records the count really used).
+
+def reference_path(cache, scene_key: str, key: str) -> Path:
+    """Where the reference ``key`` (:func:`ref_key`, or ``user-<hash>``) of a scene is cached."""
+    return Path(cache) / "references" / f"{scene_key}_{key}.exr"
+
+
+def batch_path(cache, scene_key: str, key: str, b: int) -> Path:
+    """Where batch ``b`` of a rendered reference is cached (the batches are tasks of their own)."""
+    return Path(cache) / "references" / f"{scene_key}_{key}" / f"batch{int(b)}.exr"
+
+
+def render_batch(source, sampler: str, spp: int, batches: int, b: int, assets_dir):
+    """Batch ``b`` of the reference of scene source ``source``: ``(image (H, W, 3) float32, meta)``.
+
+    Each batch renders ``spp // batches`` samples per pixel (rounded up by the sampler as it likes:
+    ``meta["spp_per_batch"]`` is the count really used) with seed ``REFERENCE_SEED + b``.
     """
     import mitsuba as mi
     if batches < 2:
         raise ValueError(f"reference batches must be >= 2 (to estimate the reference's error), got {batches}")
     per = max(1, int(spp) // batches)
-    d = scenes.scene_dict(scene_name, size, entries.sampler_dict(entries.REFERENCE_SAMPLER, per), assets_dir)
-    scene = entries.load_scene(d)
+    scene = source.load(entries.sampler_dict(sampler, per), assets_dir)
     used = int(scene.sensors()[0].sampler().sample_count())
     t0 = time.perf_counter()
-    imgs = [np.array(mi.render(scene, spp=used, seed=REFERENCE_SEED + b), dtype=np.float32)[..., :3]
-            for b in range(batches)]
-    elapsed = time.perf_counter() - t0
-    stack = np.stack(imgs)
+    with render_threads():
+        img = np.array(mi.render(scene, spp=used, seed=REFERENCE_SEED + b), dtype=np.float32)[..., :3]
+    return img, {"spp_per_batch": used, "render_s": time.perf_counter() - t0}
+
+
+def combine(source, sampler: str, batch_images, batch_meta) -> tuple[np.ndarray, dict]:
+    """The reference (mean of the batches) and its metadata, with the error estimate of :func:`batch_mse`."""
+    stack = np.stack([np.asarray(i, dtype=np.float32) for i in batch_images])
     ref_mse, ref_rel = batch_mse(stack)
-    meta = {"scene": scene_name, "scene_version": scenes.SCENE_VERSION, "size": size,
-            "sampler": entries.REFERENCE_SAMPLER, "spp_per_batch": used, "batches": batches,
-            "spp": used * batches, "seed": REFERENCE_SEED, "mse_estimate": ref_mse,
-            "rel_mse_estimate": ref_rel, "render_s": elapsed}
+    used = batch_meta[0]["spp_per_batch"]
+    meta = {"scene": source.label, "scene_key": source.key, "size": list(source.resolution),
+            "sampler": sampler, "spp_per_batch": used, "batches": len(batch_images),
+            "spp": used * len(batch_images), "seed": REFERENCE_SEED, "mse_estimate": ref_mse,
+            "rel_mse_estimate": ref_rel, "render_s": float(sum(m["render_s"] for m in batch_meta))}
     return stack.mean(axis=0).astype(np.float32), meta
 
 
-def reference_path(cache, scene_name: str, size: int, spp: int) -> Path:
-    """Where the reference of (scene, size, spp) is cached below the harness cache folder ``cache``."""
-    return (Path(cache) / "references" /
-            f"{scene_name}_v{scenes.SCENE_VERSION}_{size}px_{entries.REFERENCE_SAMPLER}{spp}spp.exr")
+def check_user_reference(source) -> np.ndarray:
+    """The user's reference image of a scene file, checked: ValueError (one line) when it is not an
+    RGB OpenEXR file of the rendered image's size or has NaN or infinite pixels."""
+    src = Path(source.reference)
+    img = read_rgb_exr(src, "--reference")
+    w, h = source.resolution
+    if img.shape[:2] != (h, w):
+        raise ValueError(f"--reference {str(src)!r} is {img.shape[1]}x{img.shape[0]} px but scene "
+                         f"{source.label!r} renders {w}x{h} px (film and crop)")
+    bad = int(np.count_nonzero(~np.isfinite(img)))
+    if bad:
+        raise ValueError(f"--reference {str(src)!r} has {bad} NaN or infinite values")
+    return img
 
 
-def cached_reference(cache, scene_name: str, size: int, spp: int, batches: int = DEFAULT_BATCHES):
-    """The reference from the cache, rendered and stored first when missing: ``(image, meta)``."""
-    path = reference_path(cache, scene_name, size, spp)
+def user_reference_key(source) -> str:
+    """``user-<hash of the file's contents>``: the key of a user's reference in the cache paths."""
+    import hashlib
+    return "user-" + hashlib.sha256(Path(source.reference).read_bytes()).hexdigest()[:16]
+
+
+def user_reference(cache, source) -> Path:
+    """Check the user's reference of a scene file (:func:`check_user_reference`) and copy it into the
+    cache under :func:`user_reference_key`; its error is unknown (``mse_estimate`` None)."""
+    path = reference_path(cache, source.key, user_reference_key(source))
+    if not path.exists():
+        w, h = source.resolution
+        write_exr(path, check_user_reference(source),
+                  {"scene": source.label, "scene_key": source.key, "size": [w, h], "sampler": "user",
+                   "file": str(source.reference), "spp": None, "mse_estimate": None, "rel_mse_estimate": None})
+    return path
+
+
+def cached_reference(cache, source, spp: int, batches: int = DEFAULT_BATCHES,
+                     sampler: str = entries.REFERENCE_SAMPLER) -> tuple[np.ndarray, dict]:
+    """The rendered reference of ``source`` from the cache, rendered in this process first when
+    missing (batch by batch, each batch cached): ``(image, meta)``."""
+    key = ref_key(sampler, spp, batches)
+    path = reference_path(cache, source.key, key)
     if path.exists() and path.with_suffix(".json").exists():
-        try:
-            return read_exr(path)
-        except Exception:
-            pass  # unreadable: render it again
-    img, meta = render_reference(scene_name, size, spp, Path(cache) / "assets", batches)
+        return read_exr(path)
+    imgs, metas = [], []
+    for b in range(batches):
+        bp = batch_path(cache, source.key, key, b)
+        if not (bp.exists() and bp.with_suffix(".json").exists()):
+            write_exr(bp, *render_batch(source, sampler, spp, batches, b, Path(cache) / "assets"))
+        img, meta = read_exr(bp)
+        imgs.append(img)
+        metas.append(meta)
+    img, meta = combine(source, sampler, imgs, metas)
     write_exr(path, img, meta)
     return img, meta

@@ -18,15 +18,23 @@ from pathlib import Path
 import numpy as np
 
 from ..io import save_figure, write_text
-from . import entries, metrics, sections
+from . import denoise, metrics, sections
 from .runner import CROP_SPP
-from .scenes import DESCRIPTIONS
 
 METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2", "gain_blur1", "gain_blur2", "lowfreq")
-VERDICT_METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2")
+#: the measures after the denoiser (:mod:`.denoise`): in every table, plot and CSV when recorded
+DENOISE_METRICS = denoise.MEASURES
+VERDICT_METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2", *DENOISE_METRICS)
 LOW, HIGH = (1, 16), (64, 256)
 LABELS = {"mse": "MSE", "rel_mse": "relMSE", "mse_blur1": "MSE blur σ=1", "mse_blur2": "MSE blur σ=2",
-          "gain_blur1": "blur gain σ=1", "gain_blur2": "blur gain σ=2", "lowfreq": "low-freq fraction"}
+          "gain_blur1": "blur gain σ=1", "gain_blur2": "blur gain σ=2", "lowfreq": "low-freq fraction",
+          "mse_oidn": "MSE after OIDN", "mse_oidn_aux": "MSE after OIDN+aux"}
+
+
+def denoised(records_or_summary) -> bool:
+    """Do the records (or a :func:`summarize` dict) carry the measures after the denoiser?"""
+    rows = records_or_summary.values() if isinstance(records_or_summary, dict) else records_or_summary
+    return any(DENOISE_METRICS[0] in r for r in rows)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -40,7 +48,7 @@ def summarize(records) -> dict:
     out = {}
     for key, rs in groups.items():
         row = {"n": len(rs)}
-        names = set(METRICS) | {k for k in rs[0] if k.startswith("tiling")}
+        names = set(METRICS) | {k for k in rs[0] if k.startswith("tiling") or k in DENOISE_METRICS}
         for m in names:
             row[m] = metrics.mean_ci([r.get(m, float("nan")) for r in rs])
         # seed 0 pays the kernel compilation: the median over the others is the render time
@@ -93,7 +101,7 @@ def verdict(summary, config, samplers) -> list[dict]:
     """
     rows = []
     for scene in config["scenes"]:
-        for m in VERDICT_METRICS:
+        for m in (m for m in VERDICT_METRICS if m not in DENOISE_METRICS or denoised(summary)):
             row = {"scene": scene, "metric": m}
             for tag, rng in (("low", LOW), ("high", HIGH)):
                 pts = ladder_points(config, rng)
@@ -210,7 +218,8 @@ def ranking(summary, config, samplers) -> list[dict]:
 # files
 
 def records_csv(records) -> str:
-    keys = ["scene", "sampler", "spp", "spp_requested", "seed", "size", "time_s", "code", *METRICS]
+    keys = ["scene", "sampler", "spp", "spp_requested", "seed", "size", "time_s", "code", *METRICS,
+            *(DENOISE_METRICS if denoised(records) else ())]
     extra = sorted({k for r in records for k in r if k not in keys})
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -225,7 +234,7 @@ def summary_csv(summary) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     tiles = sorted({k for v in summary.values() for k in v if k.startswith("tiling")})
-    ms = list(METRICS) + tiles
+    ms = list(METRICS) + list(DENOISE_METRICS if denoised(summary) else ()) + tiles
     w.writerow(["scene", "sampler", "spp", "seeds", "time_s"] + [c for m in ms for c in (m, m + "_ci95")])
     for k in sorted(summary):
         v = summary[k]
@@ -264,11 +273,35 @@ def _save(fig, path: Path) -> None:
     _plt().close(fig)
 
 
+def _legend_outside(fig, ax) -> None:
+    """One legend for the figure, right of the axes, so that it covers no data."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8, frameon=False)
+
+
+def _positive_errorbars(y, e, floor) -> np.ndarray:
+    """``yerr`` rows (below, above) of an interval ``y ± e`` on a log axis: the lower end is clipped
+    to ``floor`` (> 0) where ``y - e`` is not positive, so every bar stays on the axis."""
+    y, e = np.asarray(y, dtype=np.float64), np.asarray(e, dtype=np.float64)
+    lower = np.where(y - e > floor, e, np.maximum(y - floor, 0.0))
+    return np.vstack([lower, e])
+
+
 def plot_convergence(summary, scene, samplers, path: Path) -> None:
     plt = _plt()
     col = _colors(samplers)
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
-    for ax, m in zip(axes.flat, ("mse", "rel_mse", "mse_blur1", "gain_blur1")):
+    panels = ["mse", "rel_mse", "mse_blur1", "gain_blur1"]
+    if denoised(summary):
+        panels += list(DENOISE_METRICS)
+    ncol = 3 if len(panels) > 4 else 2
+    fig, axes = plt.subplots(2, ncol, figsize=(5.2 * ncol, 8), squeeze=False)
+    for ax in axes.flat[len(panels):]:
+        ax.axis("off")
+    for ax, m in zip(axes.flat, panels):
+        log = m != "gain_blur1"
+        ys = [v[m][0] for k, v in summary.items() if k[0] == scene and math.isfinite(v[m][0]) and v[m][0] > 0]
+        floor = 0.3 * min(ys) if ys else 1e-12
         for s in samplers:
             pts = sorted((k[2], v[m]) for k, v in summary.items() if k[0] == scene and k[1] == s)
             if not pts:
@@ -277,18 +310,19 @@ def plot_convergence(summary, scene, samplers, path: Path) -> None:
             y = np.array([p[1][0] for p in pts])
             e = np.array([p[1][1] if math.isfinite(p[1][1]) else 0.0 for p in pts])
             style = "-" if s.startswith("vcsampler") else "--"
-            ax.errorbar(x, y, yerr=e, fmt=style, marker="o", ms=3, lw=2 if s.startswith("vcsampler") else 1,
-                        color=col[s], label=s, capsize=2)
+            ax.errorbar(x, y, yerr=_positive_errorbars(y, e, floor) if log else e, fmt=style, marker="o", ms=3,
+                        lw=2 if s.startswith("vcsampler") else 1, color=col[s], label=s, capsize=2)
         ax.set_xscale("log", base=2)
-        if m != "gain_blur1":
+        if log:
             ax.set_yscale("log")
+            ax.set_ylim(bottom=floor)
         else:
             ax.axhline(1.0, color="k", lw=0.7, ls=":")
         ax.set_xlabel("samples per pixel (real count)")
         ax.set_title(LABELS[m])
         ax.grid(True, which="both", alpha=0.3)
-    axes[0, 0].legend(fontsize=7)
-    fig.suptitle(f"{scene}: convergence (mean over seeds, 95% CI)")
+    _legend_outside(fig, axes[0, 0])
+    fig.suptitle(f"{scene}: convergence (mean over seeds, 95% CI; lower ends clipped to the axis)")
     fig.tight_layout()
     _save(fig, path)
 
@@ -314,7 +348,8 @@ def plot_spectra(spectra, summary, scene, samplers, spp_list, size, path: Path) 
         ax.set_ylabel("power / MSE (white = 1)")
         ax.set_title(f"{scene}: error RAPS at {n} spp")
         ax.grid(True, alpha=0.3)
-    axes[0, 0].legend(fontsize=7)
+    _legend_outside(fig, axes[0, 0])
+    fig.tight_layout()
     _save(fig, path)
 
 
@@ -325,9 +360,9 @@ def _tonemap(img):
 def plot_crops(images, reference, scene, samplers, spp_list, path: Path, crop: int = 64) -> None:
     plt = _plt()
     h, w = reference.shape[:2]
-    c = min(crop, h, w)
-    y0, x0 = (h - c) // 2, (w - c) // 2
-    sl = (slice(y0, y0 + c), slice(x0, x0 + c))
+    cy, cx = min(crop, h), min(crop, w)
+    y0, x0 = (h - cy) // 2, (w - cx) // 2
+    sl = (slice(y0, y0 + cy), slice(x0, x0 + cx))
     ref_y = metrics.luminance(reference)
     scale = {}
     for n in spp_list:
@@ -336,8 +371,14 @@ def plot_crops(images, reference, scene, samplers, spp_list, path: Path, crop: i
         scale[n] = float(np.percentile(np.concatenate([e.ravel() for e in errs]), 99)) if errs else 1.0
     rows = ["reference", *samplers]
     cols = len(spp_list) * 2
-    fig, axes = plt.subplots(len(rows), cols, figsize=(1.6 * cols, 1.6 * len(rows)), squeeze=False,
-                             gridspec_kw={"wspace": 0.05, "hspace": 0.08})
+    mappable = {}
+    # one more, thin row at the bottom holds the colour bars of the error columns
+    fig, all_axes = plt.subplots(len(rows) + 1, cols, figsize=(1.6 * cols, 1.6 * len(rows) + 0.5), squeeze=False,
+                                 gridspec_kw={"wspace": 0.05, "hspace": 0.08,
+                                              "height_ratios": [1.0] * len(rows) + [0.09]})
+    axes, bar_axes = all_axes[:-1], all_axes[-1]
+    for ax in bar_axes:
+        ax.axis("off")
     for i, s in enumerate(rows):
         for j in range(cols):
             ax = axes[i, j]
@@ -361,22 +402,35 @@ def plot_crops(images, reference, scene, samplers, spp_list, path: Path, crop: i
                 ax.imshow(_tonemap(img[sl]), interpolation="nearest")
             else:
                 e = (metrics.luminance(img) - ref_y)[sl]
-                ax.imshow(e, cmap="RdBu_r", vmin=-scale[n], vmax=scale[n], interpolation="nearest")
+                mappable[n] = ax.imshow(e, cmap="RdBu_r", vmin=-scale[n], vmax=scale[n], interpolation="nearest")
             if j == 0:
                 ax.set_ylabel(s, fontsize=6)
-    fig.suptitle(f"{scene}: seed-0 renders ({c}x{c} centre crop) and luminance errors", fontsize=9, y=0.91)
+    for j, n in enumerate(spp_list):  # one colour bar under each error column: luminance error
+        if n in mappable:
+            cax = bar_axes[len(spp_list) + j]
+            cax.axis("on")
+            cb = fig.colorbar(mappable[n], cax=cax, orientation="horizontal")
+            cb.ax.tick_params(labelsize=6)
+            cb.set_label(f"luminance error, {n} spp", fontsize=6)
+    fig.suptitle(f"{scene}: seed-0 renders ({cx}x{cy} centre crop) and luminance errors", fontsize=9, y=0.91)
     _save(fig, path)
 
 
 # --------------------------------------------------------------------------------------------------
 # the report: one function per section, each returning its markdown lines
 
+def _resolution(data, scene, cfg) -> str:
+    w, h = (data.get("sources") or {}).get(scene, {}).get("resolution") or (cfg["size"], cfg["size"])
+    return f"{w}x{h}"
+
+
 def _header(data, cfg, samplers, records) -> list[str]:
+    scenes_txt = ", ".join(f"{s} ({_resolution(data, s, cfg)} px)" for s in cfg["scenes"])
     out = ["# vcsampler evaluation report\n",
-           f"Scenes {', '.join(cfg['scenes'])} at {cfg['size']}x{cfg['size']} px; samplers "
+           f"Scenes {scenes_txt}; samplers "
            f"{', '.join(f'`{s}`' for s in samplers)}; requested spp {list(cfg['spp'])}; "
-           f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); references {cfg['ref_spp']} spp "
-           f"(`{entries.REFERENCE_SAMPLER}`, {cfg['ref_batches']} batches)"
+           f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); rendered references {cfg['ref_spp']} spp "
+           f"(`{cfg.get('ref_sampler', 'multijitter')}`, {cfg['ref_batches']} batches)"
            f"{' -- quick mode' if cfg.get('quick') else ''}."]
     if "wall_s" in data:
         out.append(f"Wall time of this run: {data['wall_s']:.0f} s ({data.get('rendered', 0)} new renders, "
@@ -384,11 +438,16 @@ def _header(data, cfg, samplers, records) -> list[str]:
     missing = cfg.get("extra", {}).get("missing_samplers")
     if missing:
         out.append("\nNot measured in this run: " + "; ".join(missing) + ".")
+    if not denoised(records):
+        out.append("\n" + _no_denoiser(cfg))
     out.append("\nAll errors are on the luminance (Rec. 709) of the render minus the reference. Blurred MSE: "
                "the error image convolved with a toroidal Gaussian of σ = 1 or 2 px; blur gain = blurred MSE "
                "/ (MSE · Σk²), 1 for white error, < 1 for blue-noise error. Low-frequency fraction: error power "
                "at |f| < 0.25 cycles/px over the total (white noise ≈ 0.196). Samplers that round the sample "
-               "count are compared on their log-log curves at the requested counts (`*` = interpolated).\n")
+               "count are compared on their log-log curves at the requested counts (`*` = interpolated)."
+               + (" MSE after OIDN: the MSE of Intel Open Image Denoise's output (RT filter, HDR, quality high) "
+                  "on the colour alone; +aux: with the albedo and shading-normal AOVs rendered with the same "
+                  "sampler, count and seed (prefiltered by OIDN)." if denoised(records) else "") + "\n")
     return out
 
 
@@ -398,9 +457,13 @@ def _references_section(data, cfg, summary) -> list[str]:
     for scene in cfg["scenes"]:
         _, meta = data["references"][scene]
         smallest = min((v["mse"][0] for k, v in summary.items() if k[0] == scene), default=float("nan"))
-        r = smallest / meta["mse_estimate"] if meta["mse_estimate"] > 0 else float("inf")
-        out.append(f"| {scene} | {meta['spp']} | {_g(meta['mse_estimate'])} | {_g(smallest)} | {_g(r)}x"
-                   f"{' (**reference error not negligible**)' if r < 10 else ''} |")
+        est = meta.get("mse_estimate")
+        if est is None:  # the user's own reference: its error is unknown
+            out.append(f"| {scene} | user's file `{meta.get('file', '?')}` | unknown | {_g(smallest)} | n/a |")
+            continue
+        r = smallest / est if est > 0 else float("inf")
+        out.append(f"| {scene} | {meta['spp']} (`{meta.get('sampler', '?')}`) | {_g(est)} | {_g(smallest)} | "
+                   f"{_g(r)}x{' (**reference error not negligible**)' if r < 10 else ''} |")
     return out
 
 
@@ -473,7 +536,7 @@ def _ranking_section(cfg, summary, samplers) -> list[str]:
 
 def _scene_section(data, cfg, summary, samplers, scene, out_dir: Path) -> list[str]:
     """One scene: description, convergence / spectrum / crop plots (written here), the measures table."""
-    out = [f"\n## Scene `{scene}`\n", DESCRIPTIONS.get(scene, "") + "\n"]
+    out = [f"\n## Scene `{scene}`\n", (data.get("sources") or {}).get(scene, {}).get("description", "") + "\n"]
     plot_convergence(summary, scene, samplers, out_dir / f"convergence_{scene}.png")
     out.append(f"![convergence {scene}](convergence_{scene}.png)\n")
     spec_spp = [n for n in CROP_SPP if any((scene, s, n) in data["spectra"] for s in samplers)]
@@ -483,18 +546,133 @@ def _scene_section(data, cfg, summary, samplers, scene, out_dir: Path) -> list[s
         out.append(f"![error spectra {scene}](spectrum_{scene}.png)\n")
     plot_crops(data["images"], data["references"][scene][0], scene, samplers, list(CROP_SPP),
                out_dir / f"crops_{scene}.png")
+    dn = denoised(summary)
     out += [f"![crops {scene}](crops_{scene}.png)\n",
-            "| sampler | spp | MSE ± 95% | relMSE | blur σ1 | gain σ1 | gain σ2 | low-freq | tiling max |",
-            "|---|---|---|---|---|---|---|---|---|"]
+            "| sampler | spp | MSE ± 95% | relMSE | blur σ1 | gain σ1 | gain σ2 | low-freq | tiling max |"
+            + (" OIDN ± 95% | OIDN+aux ± 95% |" if dn else ""),
+            "|---|---|---|---|---|---|---|---|---|" + ("---|---|" if dn else "")]
     for s in samplers:
         for k in sorted(k for k in summary if k[0] == scene and k[1] == s):
             v = summary[k]
             tiles = [v[t][0] for t in v if t.startswith("tiling") and math.isfinite(v[t][0])]
-            out.append(f"| {s} | {k[2]} | {_g(v['mse'][0])} ± {_g(v['mse'][1], 2)} | {_g(v['rel_mse'][0])} | "
-                       f"{_g(v['mse_blur1'][0])} | {_g(v['gain_blur1'][0])} | {_g(v['gain_blur2'][0])} | "
-                       f"{_g(v['lowfreq'][0])} | {_g(max(tiles)) if tiles else 'n/a'} |")
+            row = (f"| {s} | {k[2]} | {_g(v['mse'][0])} ± {_g(v['mse'][1], 2)} | {_g(v['rel_mse'][0])} | "
+                   f"{_g(v['mse_blur1'][0])} | {_g(v['gain_blur1'][0])} | {_g(v['gain_blur2'][0])} | "
+                   f"{_g(v['lowfreq'][0])} | {_g(max(tiles)) if tiles else 'n/a'} |")
+            if dn:
+                row += "".join(f" {_g(v[m][0])} ± {_g(v[m][1], 2)} |" for m in DENOISE_METRICS)
+            out.append(row)
     out.append("\nFitted log-log slopes of MSE (all rendered counts): " + ", ".join(
         f"{s} {_g(metrics.loglog_slope(*curve(summary, scene, s, 'mse')))}" for s in samplers) + ".")
+    return out
+
+
+def denoiser_rows(records, config, samplers) -> list[dict]:
+    """For every ``vcsampler`` entry, scene and real count that ``independent`` rendered too: the ratio
+    independent / ours of the mean MSE before the denoiser and after it (colour only, and with the
+    AOVs), each with its 95 % interval (:func:`metrics.ratio_ci`: the seeds of two samplers are
+    independent renders); the ratio ours / independent's of the mean *denoiser gain* (MSE before over
+    MSE after OIDN+aux, per render), whose interval answers whether the denoiser removes more of the
+    blue-noise error than of white-noise error (``verdict``: ``"helps"`` above 1, ``"hurts"`` below);
+    and the best other sampler after OIDN+aux at that count."""
+    groups = defaultdict(list)
+    for r in records:
+        groups[(r["scene"], r["sampler"], int(r["spp"]))].append(r)
+
+    def vals(key, m):
+        return [r.get(m, float("nan")) for r in groups.get(key, [])]
+    ours = [s for s in samplers if s.split(":")[0] == "vcsampler"]
+    rows = []
+    for scene in config["scenes"]:
+        for v in ours:
+            for n in sorted(k[2] for k in groups if k[0] == scene and k[1] == v):
+                ind = (scene, "independent", n)
+                if ind not in groups:
+                    continue
+                row = {"scene": scene, "sampler": v, "spp": n}
+                for m in ("mse", *DENOISE_METRICS):
+                    row[m] = metrics.ratio_ci(vals(ind, m), vals((scene, v, n), m))
+
+                def gain(key):
+                    return [r["mse"] / r["mse_oidn_aux"] if r.get("mse_oidn_aux", 0) > 0 else float("nan")
+                            for r in groups[key]]
+                row["gain"] = metrics.ratio_ci(gain((scene, v, n)), gain(ind))
+                others = {s: np.mean(vals((scene, s, n), "mse_oidn_aux")) for s in samplers
+                          if s not in ours and (scene, s, n) in groups}
+                if others:
+                    best = min(others, key=others.get)
+                    row["best_other"] = best
+                    row["best_other_ratio"] = metrics.ratio_ci(vals((scene, best, n), "mse_oidn_aux"),
+                                                               vals((scene, v, n), "mse_oidn_aux"))
+                lo, hi = row["gain"][1:]
+                row["verdict"] = "helps" if lo > 1 else "hurts" if hi < 1 else "no significant difference"
+                lo, hi = row["mse_oidn_aux"][1:]
+                row["after"] = "lower" if lo > 1 else "higher" if hi < 1 else "no significant difference"
+                rows.append(row)
+    return rows
+
+
+def _no_denoiser(cfg) -> str:
+    if cfg.get("extra", {}).get("denoise_off"):
+        return "No denoiser measures in this run: they were switched off (`--no-denoise`)."
+    return ("No denoiser measures in this run: pyoidn is not installed. To add the MSE after Intel Open Image "
+            f"Denoise to every table, plot and CSV: {denoise.INSTALL_HINT}.")
+
+
+def _geomean(xs) -> float:
+    return math.exp(float(np.mean(np.log(xs)))) if xs else float("nan")
+
+
+def _ci_text(r) -> str:
+    return "n/a" if not math.isfinite(r[0]) else f"{r[0]:.2f} [{r[1]:.2f}, {r[2]:.2f}]"
+
+
+def _denoiser_section(records, cfg, samplers) -> list[str]:
+    head = ["\n## Does blue-noise error help the denoiser?\n"]
+    if not denoised(records):
+        return head + [_no_denoiser(cfg)]
+    rows = denoiser_rows(records, cfg, samplers)
+    if not rows:
+        return head + ["Needs a `vcsampler` entry and `independent` in the run: not answered here."]
+    out = head + [
+        "Does the denoiser remove more of the dither-array sampler's (blue-noise) error than of white-noise "
+        "error? Per scene, `vcsampler` entry and real sample count: the ratio of the mean MSE of `independent` "
+        "over ours (above 1: ours is lower) before the denoiser and after Intel Open Image Denoise (colour "
+        "alone; with the albedo + normal AOVs), and the ratio of the mean *denoiser gain* (a render's MSE "
+        "before over its MSE after OIDN+aux), ours over independent's, each with its 95 % interval (delta "
+        "method on the log ratio, Welch degrees of freedom; every seed is an independent render). **Helps**: "
+        "the gain ratio's interval lies above 1 (the denoiser removes more of our error); **hurts**: below 1 "
+        "(the denoiser narrows the gap, or reverses it). The last column: the best other sampler after "
+        "OIDN+aux at that count, its MSE over ours.\n",
+        "| scene | sampler | spp | indep / ours before | after OIDN | after OIDN+aux | gain ours / indep | "
+        "blue noise helps the denoiser? | best other after OIDN+aux |",
+        "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        other = f"{r['best_other']} {_ci_text(r['best_other_ratio'])}" if r.get("best_other") else "n/a"
+        out.append(f"| {r['scene']} | {r['sampler']} | {r['spp']} | {_ci_text(r['mse'])} | "
+                   f"{_ci_text(r['mse_oidn'])} | {_ci_text(r['mse_oidn_aux'])} | {_ci_text(r['gain'])} | "
+                   f"**{r['verdict']}** | {other} |")
+    out.append("")
+    for scene in cfg["scenes"]:
+        for v in dict.fromkeys(r["sampler"] for r in rows):
+            rs = [r for r in rows if r["scene"] == scene and r["sampler"] == v]
+            if not rs:
+                continue
+            said = "; ".join(f"{k} at {'/'.join(ns)} spp" for k, ns in _by(rs, "verdict").items())
+            after = "; ".join(f"{k} at {'/'.join(ns)} spp" for k, ns in _by(rs, "after").items())
+            ratios = [r["mse_oidn_aux"][0] for r in rs if math.isfinite(r["mse_oidn_aux"][0])]
+            raw = [r["mse"][0] for r in rs if math.isfinite(r["mse"][0])]
+            out.append(f"* `{scene}`, `{v}`: blue-noise error **{said}** (denoiser gain against `independent`'s). "
+                       f"After OIDN+aux its MSE is {after} than `independent`'s (independent / ours "
+                       f"{_g(_geomean(ratios))}x on geometric mean over the counts, {_g(_geomean(raw))}x before "
+                       "the denoiser).")
+    return out
+
+
+def _by(rows, key) -> dict:
+    """``{value: [spp, ...]}`` of ``rows`` grouped by ``row[key]`` (in order of first appearance)."""
+    out: dict = {}
+    for r in rows:
+        out.setdefault(r[key], []).append(str(r["spp"]))
     return out
 
 
@@ -527,8 +705,9 @@ def _timing_section(summary, samplers) -> list[str]:
     return out
 
 
-def write_report(data: dict, out) -> Path:
-    """Write ``report.md``, ``measurements.csv``, ``summary.csv`` and the PNGs into ``out``."""
+def write_report(data: dict, out, progress: bool = False) -> Path:
+    """Write ``report.md``, ``measurements.csv``, ``summary.csv`` and the PNGs into ``out``
+    (``progress``: a progress bar over the scenes' plots)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = data["config"]
@@ -541,8 +720,10 @@ def write_report(data: dict, out) -> Path:
              *_references_section(data, cfg, summary),
              *_verdict_section(cfg, summary, samplers),
              *_criteria_section(cfg, summary, samplers),
-             *_ranking_section(cfg, summary, samplers)]
-    for scene in cfg["scenes"]:
+             *_ranking_section(cfg, summary, samplers),
+             *_denoiser_section(records, cfg, samplers)]
+    from tqdm import tqdm
+    for scene in tqdm(cfg["scenes"], desc="report plots", unit="scene", disable=not progress, dynamic_ncols=True):
         lines += _scene_section(data, cfg, summary, samplers, scene, out)
     lines += [*_extra_sections(data), *_timing_section(summary, samplers)]
     return write_text(out / "report.md", "\n".join(lines) + "\n")

@@ -122,10 +122,14 @@ def envlight_task(settings: dict, path: str) -> dict:
 # --------------------------------------------------------------------------------------------------
 # driver
 
-def run_isolated(tasks: dict, jobs: int) -> tuple[dict, dict]:
-    """Run ``{key: (fn, args)}`` in spawned workers: ``({key: result}, {key: error text})``."""
+def run_isolated(tasks: dict, jobs: int, progress: bool = False) -> tuple[dict, dict]:
+    """Run ``{key: (fn, args)}`` in spawned workers: ``({key: result}, {key: error text})``
+    (``progress``: a progress bar over the tasks)."""
+    from tqdm import tqdm
     ctx = get_context("spawn")
     done, errors = {}, {}
+    bar = tqdm(total=len(tasks), desc="report sections (battery, env lights)", unit="task",
+               disable=not (progress and tasks), dynamic_ncols=True)
 
     def pool_run(keys, workers):
         broken = False
@@ -135,11 +139,13 @@ def run_isolated(tasks: dict, jobs: int) -> tuple[dict, dict]:
                 k = futs[f]
                 try:
                     done[k] = f.result()
+                    bar.update(1)
                 except BrokenProcessPool:
                     broken = True
                 except Exception as exc:  # a Python error in the task: report it
                     text = str(exc).strip()
                     errors[k] = f"{type(exc).__name__}: {text.splitlines()[-1][:200] if text else ''}"
+                    bar.update(1)
         return broken
 
     keys = list(tasks)
@@ -148,6 +154,8 @@ def run_isolated(tasks: dict, jobs: int) -> tuple[dict, dict]:
         for k in [k for k in keys if k not in done and k not in errors]:
             if pool_run([k], 1):
                 errors[k] = "the worker process died (crash of the sampler or of Mitsuba)"
+                bar.update(1)
+    bar.close()
     return done, errors
 
 
@@ -178,7 +186,7 @@ def compute(cfg) -> dict:
             tasks[("envlights",)] = (envlight_task, (st, str(p)))
     # the env lights are the longest task: first, so the battery fills the other workers
     tasks = dict(sorted(tasks.items(), key=lambda kv: kv[0][0] != "envlights"))
-    done, errors = run_isolated(tasks, cfg.jobs)
+    done, errors = run_isolated(tasks, cfg.jobs, cfg.progress)
     done.update(cached)
     if want_battery:
         out["battery"] = {"seeds": seeds, "spp": BATTERY_SPP, "dims": BATTERY_DIMS,

@@ -1,0 +1,123 @@
+"""Write the meshes and textures of the example scene files in ``scenes/`` (procedural, numpy only).
+
+``python scenes/make_assets.py [FOLDER]`` writes into ``FOLDER`` (default ``scenes/assets``):
+
+* ``torus.ply`` -- a torus (radii 1 and 0.35, 48 x 24 segments) as binary PLY with normals and UVs;
+* ``blob.obj`` -- a sphere with a smooth bump pattern (32 x 16 segments) as Wavefront OBJ with normals;
+* ``rings.png`` -- a 64 x 64 sRGB texture of rings and a checkerboard (the torus' diffuse colour);
+* ``sky.exr`` -- a 128 x 64 lat-long HDR sky (blue gradient, a warm sun spot) as RGB OpenEXR.
+
+The same files come out every time (no randomness); the checked-in copies are these files.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from vcsampler.io import atomic_write, write_png, write_rgb_exr  # noqa: E402
+
+
+def torus(n_major: int = 48, n_minor: int = 24, r_major: float = 1.0, r_minor: float = 0.35):
+    """``(positions, normals, uvs, triangles)`` of a torus around the y axis."""
+    u = np.arange(n_major + 1) / n_major
+    v = np.arange(n_minor + 1) / n_minor
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+    a, b = 2 * np.pi * uu, 2 * np.pi * vv
+    centre = np.stack([np.cos(a), np.zeros_like(a), np.sin(a)], -1)
+    normal = np.stack([np.cos(a) * np.cos(b), np.sin(b), np.sin(a) * np.cos(b)], -1)
+    pos = r_major * centre + r_minor * normal
+    uv = np.stack([uu, vv], -1)
+    return _grid(pos, normal, uv, n_major, n_minor)
+
+
+def blob(n_lon: int = 32, n_lat: int = 16, bumps: float = 0.08):
+    """``(positions, normals, uvs, triangles)`` of a unit sphere with a smooth bump pattern."""
+    u = np.arange(n_lon + 1) / n_lon
+    v = np.arange(n_lat + 1) / n_lat
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+    phi, theta = 2 * np.pi * uu, np.pi * vv
+    d = np.stack([np.sin(theta) * np.cos(phi), np.cos(theta), np.sin(theta) * np.sin(phi)], -1)
+    r = 1.0 + bumps * np.sin(5 * phi) * np.sin(3 * theta) ** 2
+    pos = d * r[..., None]
+    # normals from the mesh itself (finite differences of the grid), then normalised
+    dpu = np.gradient(pos, axis=0)
+    dpv = np.gradient(pos, axis=1)
+    nrm = np.cross(dpv, dpu)
+    length = np.linalg.norm(nrm, axis=-1, keepdims=True)
+    nrm = np.where(length > 1e-9, nrm / np.maximum(length, 1e-12), d)
+    nrm = np.where(np.sum(nrm * d, axis=-1, keepdims=True) < 0, -nrm, nrm)  # outward
+    return _grid(pos, nrm, np.stack([uu, vv], -1), n_lon, n_lat)
+
+
+def _grid(pos, nrm, uv, n, m):
+    idx = np.arange((n + 1) * (m + 1)).reshape(n + 1, m + 1)
+    a, b, c, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
+    tris = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    return (pos.reshape(-1, 3).astype(np.float32), nrm.reshape(-1, 3).astype(np.float32),
+            uv.reshape(-1, 2).astype(np.float32), tris.astype(np.int32))
+
+
+def write_ply(path, pos, nrm, uv, tris) -> Path:
+    """Binary little-endian PLY with x y z nx ny nz u v per vertex and triangle faces."""
+    header = ("ply\nformat binary_little_endian 1.0\n"
+              f"element vertex {len(pos)}\n" + "".join(f"property float {p}\n" for p in
+                                                       ("x", "y", "z", "nx", "ny", "nz", "u", "v"))
+              + f"element face {len(tris)}\nproperty list uchar int vertex_indices\nend_header\n").encode()
+    verts = np.concatenate([pos, nrm, uv], axis=1).astype("<f4").tobytes()
+    face = np.zeros(len(tris), dtype=[("n", "u1"), ("i", "<i4", 3)])
+    face["n"], face["i"] = 3, tris
+    return atomic_write(path, lambda tmp: Path(tmp).write_bytes(header + verts + face.tobytes()))
+
+
+def write_obj(path, pos, nrm, uv, tris) -> Path:
+    lines = ["# blob: a bumpy sphere written by scenes/make_assets.py"]
+    lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in pos]
+    lines += [f"vt {s:.6f} {t:.6f}" for s, t in uv]
+    lines += [f"vn {x:.6f} {y:.6f} {z:.6f}" for x, y, z in nrm]
+    lines += ["f " + " ".join(f"{i + 1}/{i + 1}/{i + 1}" for i in t) for t in tris]
+    return atomic_write(path, lambda tmp: Path(tmp).write_text("\n".join(lines) + "\n"))
+
+
+def rings_texture(size: int = 64) -> np.ndarray:
+    """``uint8 (size, size, 3)``: concentric rings over a checkerboard, in warm and cool colours."""
+    y, x = (np.mgrid[0:size, 0:size] + 0.5) / size
+    rings = 0.5 + 0.5 * np.cos(2 * np.pi * 6 * np.hypot(x - 0.5, y - 0.5))
+    check = ((np.floor(x * 8) + np.floor(y * 8)) % 2)[..., None]
+    warm, cool = np.array([0.85, 0.45, 0.2]), np.array([0.2, 0.45, 0.75])
+    rgb = (rings[..., None] * warm + (1 - rings[..., None]) * cool) * (0.6 + 0.4 * check)
+    return np.round(np.clip(rgb, 0, 1) * 255).astype(np.uint8)
+
+
+def sky_map(width: int = 128, height: int = 64) -> np.ndarray:
+    """``float32 (height, width, 3)`` lat-long HDR sky: zenith-to-horizon gradient, a sun spot, dark ground."""
+    v = (np.arange(height) + 0.5) / height
+    u = (np.arange(width) + 0.5) / width
+    theta = np.pi * v[:, None] * np.ones((1, width))
+    phi = 2 * np.pi * u[None, :] * np.ones((height, 1))
+    up = np.cos(theta)
+    sky = np.where(up[..., None] > 0,
+                   np.array([0.35, 0.55, 1.0]) * (0.4 + 0.6 * up[..., None]) + 0.3 * (1 - up[..., None]),
+                   np.array([0.08, 0.07, 0.06]))
+    sun_dir = np.array([np.sin(0.9) * np.cos(1.2), np.cos(0.9), np.sin(0.9) * np.sin(1.2)])
+    d = np.stack([np.sin(theta) * np.cos(phi), np.cos(theta), np.sin(theta) * np.sin(phi)], -1)
+    cosang = np.clip(d @ sun_dir, -1, 1)
+    sun = np.exp((cosang - 1) / 0.002)[..., None] * np.array([60.0, 50.0, 38.0])
+    return (sky + sun).astype(np.float32)
+
+
+def main(folder=None) -> Path:
+    out = Path(folder) if folder else Path(__file__).resolve().parent / "assets"
+    write_ply(out / "torus.ply", *torus())
+    write_obj(out / "blob.obj", *blob())
+    write_png(out / "rings.png", rings_texture())
+    write_rgb_exr(out / "sky.exr", sky_map())
+    return out
+
+
+if __name__ == "__main__":
+    print(main(sys.argv[1] if len(sys.argv) > 1 else None))

@@ -1,0 +1,247 @@
+"""User scene files in the harness: checks, cache keys, example scenes, CLI errors, reproducibility."""
+import hashlib
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vcsampler.harness import references, runner, sources
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENES = ROOT / "scenes"
+
+FILM = '<film type="hdrfilm"><integer name="width" value="40"/><integer name="height" value="20"/></film>'
+SENSOR = ('<sensor type="perspective"><transform name="to_world"><lookat origin="0,1,4" target="0,0,0" '
+          f'up="0,1,0"/></transform>{FILM}</sensor>')
+
+
+def _xml(body: str) -> str:
+    return f'<scene version="3.0.0">{body}</scene>'
+
+
+def _two_lights(folder: Path, integrator: str = "path") -> Path:
+    """A scene file with two area lights and a constant environment (emitter order matters)."""
+    body = (f'<integrator type="{integrator}"/>' + SENSOR +
+            '<shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/>'
+            '</transform></shape>'
+            '<shape type="sphere"><point name="center" x="-1" y="1.2" z="0"/><float name="radius" value="0.3"/>'
+            '<emitter type="area"><rgb name="radiance" value="8, 6, 4"/></emitter></shape>'
+            '<shape type="sphere"><point name="center" x="1" y="0.8" z="0.5"/><float name="radius" value="0.2"/>'
+            '<emitter type="area"><rgb name="radiance" value="3, 6, 9"/></emitter></shape>'
+            '<emitter type="constant"><rgb name="radiance" value="0.2"/></emitter>')
+    path = folder / "two_lights.xml"
+    path.write_text(_xml(body))
+    return path
+
+
+def test_example_scenes_prepare_with_their_files(mi_variant):
+    torus = sources.prepare_file(sources.SceneSpec(str(SCENES / "textured_torus.xml")), 64, mi_variant)
+    assert torus.resolution == (64, 48)  # 320x240 film: width 64, aspect kept
+    assert {Path(f).name for f in torus.files} == {"textured_torus.xml", "torus.ply", "rings.png"}
+    blob = sources.prepare_file(sources.SceneSpec(str(SCENES / "glossy_envmap.xml")), 32, mi_variant)
+    assert {Path(f).name for f in blob.files} == {"glossy_envmap.xml", "materials.xml", "blob.obj", "sky.exr"}
+    assert blob.resolution == (32, 32)
+    rough = sources.prepare_file(sources.SceneSpec(str(SCENES / "glossy_envmap.xml"), (("roughness", "0.4"),)),
+                                 32, mi_variant)
+    assert rough.key != blob.key  # the parameters are part of the key
+
+
+def test_example_assets_are_what_the_script_writes(tmp_path):
+    sys.path.insert(0, str(SCENES))
+    try:
+        import make_assets
+    finally:
+        sys.path.remove(str(SCENES))
+    make_assets.main(tmp_path)
+    for name in ("torus.ply", "blob.obj"):
+        assert (tmp_path / name).read_bytes() == (SCENES / "assets" / name).read_bytes(), name
+    import matplotlib.image as mpimg
+
+    from vcsampler.io import read_rgb_exr
+    np.testing.assert_array_equal(mpimg.imread(tmp_path / "rings.png"), mpimg.imread(SCENES / "assets" / "rings.png"))
+    np.testing.assert_array_equal(read_rgb_exr(tmp_path / "sky.exr"), read_rgb_exr(SCENES / "assets" / "sky.exr"))
+
+
+def test_key_follows_every_file_the_scene_reads(mi_variant, tmp_path):
+    for name in ("materials.xml", "glossy_envmap.xml"):
+        shutil.copy(SCENES / name, tmp_path / name)
+    shutil.copytree(SCENES / "assets", tmp_path / "assets")
+    spec = sources.SceneSpec(str(tmp_path / "glossy_envmap.xml"))
+    base = sources.prepare_file(spec, 16, mi_variant)
+    assert base.key == sources.prepare_file(spec, 16, mi_variant).key
+    keys = {base.key}
+    # an included file, a loaded mesh, the film size, a crop, the variant: each changes the key
+    (tmp_path / "materials.xml").write_text((tmp_path / "materials.xml").read_text().replace("0.6", "0.5"))
+    keys.add(sources.prepare_file(spec, 16, mi_variant).key)
+    with open(tmp_path / "assets" / "blob.obj", "a") as f:
+        f.write("# changed\n")
+    keys.add(sources.prepare_file(spec, 16, mi_variant).key)
+    keys.add(sources.prepare_file(spec, 24, mi_variant).key)
+    keys.add(sources.prepare_file(sources.SceneSpec(spec.path, crop=(0, 0, 8, 8)), 16, mi_variant).key)
+    keys.add(sources.prepare_file(spec, 16, "scalar_rgb").key)
+    assert len(keys) == 6
+
+
+def test_loaded_file_scene_has_the_harness_sampler_and_film(mi):
+    fs = sources.prepare_file(sources.SceneSpec(str(SCENES / "textured_torus.xml"), film=(24, 16), crop=(4, 2, 12, 10)),
+                              64, mi.variant())
+    sc = fs.load({"type": "stratified", "sample_count": 9, "jitter": False})
+    sampler = sc.sensors()[0].sampler()
+    assert sampler.sample_count() == 9 and "Stratified" in sampler.class_name()
+    img = np.array(mi.render(sc, spp=9, seed=0))
+    assert img.shape == (10, 12, 3) and fs.resolution == (12, 10) and np.isfinite(img).all()
+    # relative paths resolve against the scene's folder, wherever the process runs
+    assert all(Path(f).is_absolute() for f in fs.files)
+
+
+@pytest.mark.parametrize("body, message", [
+    ('<integrator type="path"/><shape type="sphere"/>', "no <sensor>"),
+    (SENSOR + '<shape type="sphere"/>', "no <integrator>"),
+    ('<integrator type="path"/><sensor type="perspective"/>', "the sensor has no <film>"),
+    ('<integrator type="path"/>' + SENSOR + '<include filename="missing.xml"/>',
+     'included file "missing.xml" not found'),
+    ('<integrator type="path"/>' + SENSOR + '<shape type="ply"><string name="filename" value="nope.ply"/></shape>',
+     "nope.ply"),
+    ('<integrator type="path"/>' + SENSOR + '<shape type="sphere">', "Parsing of XML file"),
+])
+def test_cli_rejects_a_broken_scene_file_in_one_line(mi_variant, tmp_path, capsys, body, message):
+    from vcsampler.cli import main
+    path = tmp_path / "s.xml"
+    path.write_text(_xml(body) if not body.endswith('"sphere">') else f'<scene version="3.0.0">{body}')
+    out = tmp_path / "out"
+    assert main(["eval", "-o", str(out), "--scene", str(path), "--samplers", "independent", "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err and "Traceback" not in err, err
+    assert not out.exists()  # nothing written
+
+
+def test_cli_checks_the_users_reference(mi_variant, tmp_path, capsys):
+    from vcsampler.cli import main
+    from vcsampler.io import write_rgb_exr
+    scene = _two_lights(tmp_path)
+    out = tmp_path / "out"
+    args = ["eval", "-o", str(out), "--scene", str(scene), "--samplers", "independent", "--size", "16",
+            "--no-progress"]
+    write_rgb_exr(tmp_path / "right.exr", np.zeros((8, 16, 3), np.float32))   # film 16x8 with --size 16
+    write_rgb_exr(tmp_path / "small.exr", np.zeros((4, 4, 3), np.float32))
+    nan = np.zeros((8, 16, 3), np.float32)
+    nan[1, 2, 0] = np.nan
+    write_rgb_exr(tmp_path / "nan.exr", nan)
+    assert main([*args, "--reference", str(tmp_path / "small.exr")]) == 2
+    assert main([*args, "--reference", str(tmp_path / "nan.exr")]) == 2
+    assert main([*args, "--reference", str(tmp_path / "nope.exr")]) == 2
+    assert main([*args, "-D", "nosuch=1"]) == 2
+    assert main([*args[:-3], "--size", "16", "24", "--scenes", "cornell", "--no-progress"]) == 2
+    assert main([*args, "--crop", "10", "0", "8", "8"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 6
+    assert "is 4x4 px but scene 'two_lights' renders 16x8 px" in err[0]
+    assert "1 NaN or infinite values" in err[1] and "does not exist" in err[2]
+    assert "nosuch" in err[3] and "built-in scenes are square" in err[4] and "--crop" in err[5]
+    assert not out.exists()
+    spec = sources.SceneSpec(str(scene), reference=str(tmp_path / "right.exr"))
+    cfg = runner.EvalConfig(scenes=(), scene_files=(spec,),
+                            samplers=("independent",), spp=(1,), seeds=1, size=16, ref_spp=64,
+                            out=str(out), cache=str(tmp_path / "cache"))
+    src = runner.scene_sources(cfg)[0]
+    assert src.resolution == (16, 8) and references.check_user_reference(src).shape == (8, 16, 3)
+
+
+def test_harness_loaders_load_serially(mi, monkeypatch, tmp_path):
+    """Both loaders ask Mitsuba for a serial load (parallel loading orders the emitters at random)."""
+    import mitsuba.parser as mp
+    calls = []
+    real_dict, real_inst = mi.load_dict, mp.instantiate
+
+    def spy_dict(d, *a, **kw):
+        calls.append(("dict", kw.get("parallel", True)))
+        return real_dict(d, *a, **kw)
+
+    def spy_inst(config, state):
+        calls.append(("file", config.parallel))
+        return real_inst(config, state)
+    monkeypatch.setattr(mi, "load_dict", spy_dict)
+    monkeypatch.setattr(mp, "instantiate", spy_inst)
+    sources.BuiltinScene("soft_shadow", 16, mi.variant()).load({"type": "independent", "sample_count": 1}, tmp_path)
+    fs = sources.prepare_file(sources.SceneSpec(str(_two_lights(tmp_path))), 16, mi.variant())
+    fs.load({"type": "independent", "sample_count": 1})
+    assert ("dict", False) in calls and ("file", False) in calls
+    assert ("dict", True) not in calls and ("file", True) not in calls
+
+
+_RENDER = """
+import hashlib, sys
+import numpy as np
+import vcsampler, mitsuba as mi
+vcsampler.variant()
+from vcsampler.harness import sources
+h = hashlib.sha256()
+for path in sys.argv[1:]:
+    fs = sources.prepare_file(sources.SceneSpec(path), 24, mi.variant())
+    for name in ("independent", "bestcandidate"):  # the second load follows renders in this process
+        with sources.render_threads():
+            sc = fs.load({"type": name, "sample_count": 4})
+            for s in range(3):
+                h.update(np.array(mi.render(sc, spp=4, seed=s)).tobytes())
+print(h.hexdigest())
+"""
+
+
+@pytest.mark.slow
+def test_renders_are_bit_identical_in_fresh_processes(mi_variant, tmp_path):
+    """Two area lights and a constant environment; a PLY mesh with a texture (the torus example); path
+    tracing: every fresh process renders the same bits for the same seeds.  Emitter order, Dr.Jit's
+    thread split and Mitsuba's mesh merging each made this fail before."""
+    scenes = [str(_two_lights(tmp_path)), str(SCENES / "textured_torus.xml")]
+    digests = set()
+    for _ in range(4):
+        res = subprocess.run([sys.executable, "-c", _RENDER, *scenes], capture_output=True, text=True,
+                             timeout=300, cwd=tmp_path)
+        assert res.returncode == 0, res.stderr[-2000:]
+        digests.add(res.stdout.strip().splitlines()[-1])
+    assert len(digests) == 1
+
+
+def test_render_threads_repeat_renders_bit_for_bit(mi, tmp_path):
+    """Within a process too: many renders of one loaded scene, the same seed, the same bits."""
+    fs = sources.prepare_file(sources.SceneSpec(str(_two_lights(tmp_path))), 16, mi.variant())
+    sc = fs.load({"type": "independent", "sample_count": 4})
+    with sources.render_threads():
+        first = np.array(mi.render(sc, spp=4, seed=3))
+        digests = {hashlib.sha1(np.array(mi.render(sc, spp=4, seed=3)).tobytes()).digest() for _ in range(60)}
+    assert digests == {hashlib.sha1(first.tobytes()).digest()}
+
+
+@pytest.mark.slow
+def test_eval_on_a_scene_file_end_to_end(mi_variant, tmp_path):
+    """A scene file and a built-in scene in one run, with a user reference for the file; report and CSV."""
+    from vcsampler.cli import main
+    from vcsampler.io import write_rgb_exr
+    scene = _two_lights(tmp_path, integrator="direct")
+    out = tmp_path / "out"
+    common = ["--samplers", "independent,vcsampler", "--spp", "1,4", "--seeds", "2", "--size", "16",
+              "--ref-spp", "64", "--ref-batches", "2", "--no-progress", "--no-battery", "--no-envlights"]
+    assert main(["eval", "-o", str(out), "--scene", str(scene), "--scene", "soft_shadow", *common]) == 0
+    text = (out / "report.md").read_text()
+    assert "## Scene `two_lights`" in text and "## Scene `soft_shadow`" in text and "two_lights (16x8 px)" in text
+    assert (out / "convergence_two_lights.png").exists() and (out / "crops_two_lights.png").exists()
+    rows = (out / "measurements.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 2 * 2 * 2
+    # the same scene with the rendered reference handed in as the user's: reused renders? no: new key
+    ref = next((out / "cache" / "references").glob("two_lights_*multijitter64x2.exr"))
+    img = references.read_exr(ref)[0]
+    write_rgb_exr(tmp_path / "mine.exr", img)
+    out2 = tmp_path / "out2"
+    assert main(["eval", "-o", str(out2), "--cache", str(out / "cache"), "--scene", str(scene),
+                 "--reference", str(tmp_path / "mine.exr"), *common]) == 0
+    text2 = (out2 / "report.md").read_text()
+    assert "user's file" in text2 and "unknown" in text2
+    # same image as reference -> the same measures as with the rendered reference
+    import csv
+    a = {(r["sampler"], r["spp"], r["seed"]): r["mse"] for r in csv.DictReader(open(out / "measurements.csv"))
+         if r["scene"] == "two_lights"}
+    b = {(r["sampler"], r["spp"], r["seed"]): r["mse"] for r in csv.DictReader(open(out2 / "measurements.csv"))}
+    assert a == b

@@ -1,0 +1,379 @@
+"""What the harness renders: its built-in procedural scenes and any Mitsuba scene file of the user's.
+
+Both kinds are *scene sources* with one interface, so the references, the renders and the report
+treat them alike:
+
+``label``
+    the scene's name in the report, the CSVs and the plot file names;
+``key``
+    its part of every cache path: it changes whenever the rendered image could change;
+``resolution``
+    ``(width, height)`` of the rendered (cropped) image;
+``load(sampler, assets_dir)``
+    the ``mi.Scene`` with the sensor's sampler replaced by the plugin dict ``sampler``, loaded with
+    ``parallel=False``: Mitsuba's parallel loading can order the emitters differently from process to
+    process, and with them the image of a given seed, so every load of the harness is serial.
+
+Loading and rendering use one Dr.Jit thread (:func:`load_threads`, :func:`render_threads`).  With two,
+a path-traced scene file rendered a few ulps differently in a contiguous run of pixels in about 3 % of
+the renders (12 of 400 renders of one 16x16 scene in one process, the same seed each time; 0 of 400
+with one thread), and a scene with a PLY mesh and a bitmap texture loaded with two threads after other
+renders in the same process rendered, in 2 of 10 processes, a whole different image for the same
+seed (0 of 8 loaded with one thread).  A scene with an ``envmap`` emitter is loaded with two threads:
+one deadlocks Mitsuba 3.9.1's envmap loading (its renders still use one).  Parallelism comes from the
+worker processes.  Scene files are parsed without Mitsuba's mesh-merging transforms (``load_file``
+runs them): with them, a path-traced scene with a PLY mesh rendered 3 different images for one seed
+in 4 fresh processes; without them, one.
+
+:class:`BuiltinScene` wraps a scene of :mod:`.scenes`.  :class:`SceneSpec` is what the user asks for
+(``vcsampler eval --scene FILE.xml -D key=value --size W H --crop X Y W H``); :func:`prepare_file`
+checks it once in the main process -- the file parses, has a sensor with an ``hdrfilm`` and an
+integrator, every file it loads exists -- and returns a :class:`FileScene`, whose ``key`` hashes the
+contents of the scene file, of every file it includes and every file it loads (meshes, textures,
+environment maps), the parameters, the film and crop and the Mitsuba variant.  Relative paths
+resolve against the scene file's folder (as ``mitsuba scene.xml`` does); the worker loads the file
+with those paths made absolute, so it does not depend on the worker's working directory.
+"""
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import entries, scenes
+
+#: bump when the way a scene file is turned into a render changes: part of every file scene's key
+FILE_FORMAT_VERSION = 1
+_LABEL = re.compile(r"[^A-Za-z0-9_.-]+")
+_MI_LOCATION = re.compile(r"\[[\w.]+:\d+\]\s*")
+
+
+#: Dr.Jit threads while rendering and loading (bit-reproducible); while loading a scene with an envmap
+RENDER_THREADS, LOAD_THREADS, ENVMAP_LOAD_THREADS = 1, 1, 2
+
+
+@contextlib.contextmanager
+def _threads(n: int):
+    import drjit as dr
+    old = dr.thread_count()
+    dr.sync_thread()
+    dr.set_thread_count(n)
+    try:
+        yield
+    finally:
+        dr.sync_thread()
+        dr.set_thread_count(old)
+
+
+def render_threads():
+    """Context manager: render with :data:`RENDER_THREADS` Dr.Jit threads inside the block."""
+    return _threads(RENDER_THREADS)
+
+
+def load_threads(envmap: bool):
+    """Context manager: load with :data:`LOAD_THREADS` Dr.Jit threads, or
+    :data:`ENVMAP_LOAD_THREADS` for a scene with an ``envmap`` emitter (``envmap=True``)."""
+    return _threads(ENVMAP_LOAD_THREADS if envmap else LOAD_THREADS)
+
+
+def _has_envmap(d) -> bool:
+    """Does the scene dict ``d`` hold an ``envmap`` plugin (at any depth)?"""
+    return isinstance(d, dict) and (d.get("type") == "envmap" or any(_has_envmap(v) for v in d.values()))
+
+
+@dataclass(frozen=True)
+class BuiltinScene:
+    """A procedural scene of :mod:`.scenes` on a ``size`` x ``size`` film."""
+    name: str
+    size: int
+    variant: str
+
+    @property
+    def label(self) -> str:
+        return self.name
+
+    @property
+    def key(self) -> str:
+        return f"{self.name}_v{scenes.SCENE_VERSION}_{self.size}px_{self.variant}"
+
+    @property
+    def resolution(self) -> tuple[int, int]:
+        return self.size, self.size
+
+    @property
+    def description(self) -> str:
+        return scenes.DESCRIPTIONS.get(self.name, "")
+
+    def load(self, sampler: dict, assets_dir):
+        d = scenes.scene_dict(self.name, self.size, sampler, assets_dir)
+        with load_threads(_has_envmap(d)):
+            return entries.load_scene(d)
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """A user's scene file as asked for: path, Mitsuba parameters, film size and crop, reference.
+
+    ``params``: ``((key, value), ...)`` for the file's ``$key`` parameters (``-D key=value``);
+    ``film``: ``(width, height)`` of the film, or None for the harness size (``--size N``: width N,
+    the height keeping the film's aspect ratio); ``crop``: ``(x, y, width, height)`` in pixels of
+    that film, or None for the whole film; ``reference``: an OpenEXR file to use as the reference
+    instead of rendering one.
+    """
+    path: str
+    params: tuple = ()
+    film: tuple | None = None
+    crop: tuple | None = None
+    reference: str | None = None
+
+
+@dataclass(frozen=True)
+class FileScene:
+    """A checked user scene file (:func:`prepare_file`): everything a worker needs to render it."""
+    label: str
+    path: str
+    params: tuple
+    film: tuple
+    crop: tuple | None
+    variant: str
+    digest: str
+    files: tuple = field(default=(), compare=False)
+    reference: str | None = None
+
+    @property
+    def key(self) -> str:
+        w, h = self.resolution
+        return f"{self.label}_{w}x{h}_{self.digest[:16]}"
+
+    @property
+    def resolution(self) -> tuple[int, int]:
+        return (self.crop[2], self.crop[3]) if self.crop else tuple(self.film)
+
+    @property
+    def description(self) -> str:
+        extra = [f"parameters {', '.join(f'{k}={v}' for k, v in self.params)}"] if self.params else []
+        w, h = self.film
+        extra.append(f"film {w}x{h}" + (f", crop {self.crop[2]}x{self.crop[3]} at ({self.crop[0]}, "
+                                       f"{self.crop[1]})" if self.crop else ""))
+        return f"scene file `{self.path}` ({'; '.join(extra)}; {len(self.files)} files hashed)"
+
+    def load(self, sampler: dict, assets_dir=None):
+        with load_threads(False):
+            state, config, nodes = _parse(self.path, self.params)
+            _absolute_paths(state, nodes, Path(self.path).parent)
+            _set_film(nodes["film"], self.film, self.crop)
+            _set_sampler(state, nodes, sampler)
+        with load_threads(any(n.props.plugin_name() == "envmap" for n in state.nodes)):
+            return _instantiate(state, config, self.path)
+
+
+# --------------------------------------------------------------------------------------------------
+# parsing (Mitsuba's own parser: the files it reads, the scene graph before instantiation)
+
+def parse_define(text: str) -> tuple[str, str]:
+    """``"key=value"`` (a ``-D`` argument) -> ``("key", "value")``."""
+    key, eq, value = str(text).partition("=")
+    key = key.strip()
+    if not eq or not re.match(r"^[A-Za-z_][A-Za-z0-9_]*$", key):
+        raise ValueError(f"-D must be key=value with a parameter name as key, got {text!r}")
+    return key, value.strip()
+
+
+def _mi_message(exc) -> str:
+    """Mitsuba's error text without its ``[file.cpp:123]`` prefixes, on one line."""
+    lines = [_MI_LOCATION.sub("", ln).strip() for ln in str(exc).splitlines()]
+    lines = [ln for ln in lines if ln and not ln.startswith("- $")] or [str(exc)]
+    text = lines[-1]
+    unused = re.findall(r"- \$(\S+)", str(exc))
+    if unused:
+        text = f"unused parameters {', '.join(unused)} (-D must name a $parameter of the file)"
+    return text
+
+
+def _parse(path: str, params: tuple):
+    """Parse ``path`` with ``params``: ``(state, config, nodes)``; ValueError with one line."""
+    import mitsuba as mi
+    import mitsuba.parser as mp
+    config = mp.ParserConfig(mi.variant())
+    config.parallel = False
+    try:
+        state = mp.parse_file(config, str(path), **dict(params))
+        # not transform_all: its mesh merging (merge_meshes / merge_equivalent) made path-traced renders
+        # of a PLY-mesh scene differ from process to process (3 different images in 4 processes)
+        for step in (mp.transform_upgrade, mp.transform_resolve):
+            step(config, state)
+    except RuntimeError as exc:
+        raise ValueError(f"scene file {path}: {_mi_message(exc)}") from None
+    return state, config, _structure(state, path)
+
+
+def _refs(props) -> list[int]:
+    import mitsuba as mi
+    return [props[k].index() for k in props.keys()
+            if props.type(k) == mi.Properties.Type.ResolvedReference]
+
+
+def _structure(state, path) -> dict:
+    """The first sensor, its film and sampler nodes; ValueError when a part the harness needs is missing."""
+    import mitsuba as mi
+    nodes = list(state.nodes)
+    sensors = [n for n in nodes if n.type == mi.ObjectType.Sensor]
+    if not sensors:
+        raise ValueError(f"scene file {path}: no <sensor> (the harness renders the first sensor)")
+    if not any(n.type == mi.ObjectType.Integrator for n in nodes):
+        raise ValueError(f"scene file {path}: no <integrator> (say which one, e.g. <integrator type=\"path\"/>)")
+    sensor = sensors[0]
+    children = [state.nodes[i] for i in _refs(sensor.props)]
+    films = [n for n in children if n.type == mi.ObjectType.Film]
+    if not films:
+        raise ValueError(f"scene file {path}: the sensor has no <film> (add <film type=\"hdrfilm\"> with "
+                         "width and height)")
+    if films[0].props.plugin_name() != "hdrfilm":
+        raise ValueError(f"scene file {path}: the film must be an hdrfilm (RGB), got "
+                         f"{films[0].props.plugin_name()!r}")
+    samplers = [n for n in children if n.type == mi.ObjectType.Sampler]
+    return {"sensor": sensor, "film": films[0], "sampler": samplers[0] if samplers else None}
+
+
+def _file_props(state, nodes_unused=None):
+    """``(node, key)`` of every string property naming a file (``filename`` and ``*_filename``)."""
+    import mitsuba as mi
+    for node in state.nodes:
+        p = node.props
+        for k in p.keys():
+            if (k == "filename" or k.endswith("_filename")) and p.type(k) == mi.Properties.Type.String:
+                yield node, k
+
+
+def _loaded_files(state, path) -> list[Path]:
+    """Every file the scene loads, resolved against the scene's folder; ValueError for a missing one."""
+    import mitsuba.parser as mp
+    folder = Path(path).parent
+    out = []
+    for node, k in _file_props(state):
+        f = folder / node.props[k]
+        if not f.is_file():
+            raise ValueError(f"scene file {path}: {node.props.plugin_name()} {k} {node.props[k]!r} "
+                             f"({mp.file_location(state, node)}) does not exist (relative paths resolve "
+                             f"against {folder})")
+        out.append(f.resolve())
+    return out
+
+
+def _absolute_paths(state, nodes, folder: Path) -> None:
+    for node, k in _file_props(state):
+        node.props[k] = str((folder / node.props[k]).resolve())
+
+
+def _film_size(film_node) -> tuple[int, int]:
+    p = film_node.props
+    return int(p["width"]) if "width" in p else 768, int(p["height"]) if "height" in p else 576
+
+
+def _set_film(film_node, film: tuple, crop: tuple | None) -> None:
+    p = film_node.props
+    for k in ("crop_offset_x", "crop_offset_y", "crop_width", "crop_height"):
+        if k in p:
+            p.remove_property(k)
+    p["width"], p["height"] = int(film[0]), int(film[1])
+    p["pixel_format"] = "rgb"
+    p["component_format"] = "float32"
+    if crop:
+        p["crop_offset_x"], p["crop_offset_y"], p["crop_width"], p["crop_height"] = (int(c) for c in crop)
+
+
+def _set_sampler(state, nodes, sampler: dict) -> None:
+    import mitsuba as mi
+    import mitsuba.parser as mp
+    props = mi.Properties(sampler["type"])
+    for k, v in sampler.items():
+        if k != "type":
+            props[k] = v
+    node = nodes["sampler"]
+    if node is not None:
+        props.set_id(node.props.id())
+        node.props = props
+        return
+    node = mp.SceneNode()
+    node.type = mi.ObjectType.Sampler
+    node.props = props
+    state.nodes.append(node)
+    sensor = nodes["sensor"].props
+    sensor[f"_arg_{len(sensor.keys())}_sampler"] = mi.Properties.ResolvedReference(len(state.nodes) - 1)
+
+
+def _instantiate(state, config, path):
+    import mitsuba as mi
+    import mitsuba.parser as mp
+
+    from .. import samplers
+    if mi.variant() not in samplers._registered:
+        samplers.register()
+    try:
+        scene = mp.instantiate(config, state)
+    except RuntimeError as exc:
+        raise ValueError(f"scene file {path}: {_mi_message(exc)}") from None
+    return samplers.bind(scene)
+
+
+# --------------------------------------------------------------------------------------------------
+# preparing a user's scene file
+
+def _check_crop(crop, film) -> tuple | None:
+    if crop is None:
+        return None
+    if len(crop) != 4:
+        raise ValueError(f"--crop must be X Y WIDTH HEIGHT, got {list(crop)}")
+    x, y, w, h = (int(c) for c in crop)
+    fw, fh = film
+    if x < 0 or y < 0 or w < scenes.MIN_SIZE or h < scenes.MIN_SIZE or x + w > fw or y + h > fh:
+        raise ValueError(f"--crop X Y WIDTH HEIGHT must lie inside the {fw}x{fh} film with width and "
+                         f"height >= {scenes.MIN_SIZE}, got {x} {y} {w} {h}")
+    return x, y, w, h
+
+
+def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = None) -> FileScene:
+    """Check the scene file of ``spec`` and hash what it depends on (one clear ValueError otherwise).
+
+    ``size``: the harness film width when ``spec.film`` is None (the height keeps the aspect ratio
+    of the file's film).  Needs the active Mitsuba variant ``variant``.
+    """
+    path = Path(spec.path)
+    if not path.is_file():
+        raise FileNotFoundError(f"--scene: scene file {str(path)!r} does not exist")
+    path = path.resolve()
+    state, _, nodes = _parse(str(path), tuple(spec.params))
+    loaded = _loaded_files(state, path)
+    if spec.film is not None:
+        w, h = (scenes.check_size(int(v)) for v in spec.film)
+    else:
+        w0, h0 = _film_size(nodes["film"])
+        w = scenes.check_size(size)
+        h = scenes.check_size(max(scenes.MIN_SIZE, min(scenes.MAX_SIZE, round(w * h0 / w0))))
+    crop = _check_crop(spec.crop, (w, h))
+    xml = [Path(str(f)).resolve() for f in state.files]
+    files = tuple(dict.fromkeys(xml + loaded))
+    digest = hashlib.sha256()
+    digest.update(f"format {FILE_FORMAT_VERSION}; variant {variant}; film {w}x{h}; crop {crop}; "
+                  f"params {sorted(spec.params)}\n".encode())
+    for f in files:
+        digest.update(f"{f.relative_to(path.parent) if f.is_relative_to(path.parent) else f}\n".encode())
+        digest.update(hashlib.sha256(f.read_bytes()).digest())
+    ref = str(Path(spec.reference).resolve()) if spec.reference else None
+    return FileScene(label=label or _LABEL.sub("_", path.stem), path=str(path), params=tuple(spec.params),
+                     film=(w, h), crop=crop, variant=variant, digest=digest.hexdigest(),
+                     files=tuple(str(f) for f in files), reference=ref)
+
+
+def unique_labels(names: list[str], taken=()) -> list[str]:
+    """``names`` made unique (and distinct from ``taken``) by appending ``-2``, ``-3``, ..."""
+    seen, out = set(taken), []
+    for n in names:
+        cand, k = n, 2
+        while cand in seen:
+            cand, k = f"{n}-{k}", k + 1
+        seen.add(cand)
+        out.append(cand)
+    return out
