@@ -12,6 +12,9 @@ from vcsampler.harness import references, runner, sources
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / "scenes"
+#: the example scene files are part of the checkout, not of the installed package (scripts/check_wheel.sh)
+needs_examples = pytest.mark.skipif(not (SCENES / "textured_torus.xml").exists(),
+                                    reason="the example scenes/ of the checkout are not beside the tests")
 
 FILM = '<film type="hdrfilm"><integer name="width" value="40"/><integer name="height" value="20"/></film>'
 SENSOR = ('<sensor type="perspective"><transform name="to_world"><lookat origin="0,1,4" target="0,0,0" '
@@ -37,6 +40,7 @@ def _two_lights(folder: Path, integrator: str = "path") -> Path:
     return path
 
 
+@needs_examples
 def test_example_scenes_prepare_with_their_files(mi_variant):
     torus = sources.prepare_file(sources.SceneSpec(str(SCENES / "textured_torus.xml")), 64, mi_variant)
     assert torus.resolution == (64, 48)  # 320x240 film: width 64, aspect kept
@@ -49,6 +53,7 @@ def test_example_scenes_prepare_with_their_files(mi_variant):
     assert rough.key != blob.key  # the parameters are part of the key
 
 
+@needs_examples
 def test_example_assets_are_what_the_script_writes(tmp_path):
     sys.path.insert(0, str(SCENES))
     try:
@@ -65,6 +70,7 @@ def test_example_assets_are_what_the_script_writes(tmp_path):
     np.testing.assert_array_equal(read_rgb_exr(tmp_path / "sky.exr"), read_rgb_exr(SCENES / "assets" / "sky.exr"))
 
 
+@needs_examples
 def test_key_follows_every_file_the_scene_reads(mi_variant, tmp_path):
     for name in ("materials.xml", "glossy_envmap.xml"):
         shutil.copy(SCENES / name, tmp_path / name)
@@ -85,6 +91,7 @@ def test_key_follows_every_file_the_scene_reads(mi_variant, tmp_path):
     assert len(keys) == 6
 
 
+@needs_examples
 def test_loaded_file_scene_has_the_harness_sampler_and_film(mi):
     fs = sources.prepare_file(sources.SceneSpec(str(SCENES / "textured_torus.xml"), film=(24, 16), crop=(4, 2, 12, 10)),
                               64, mi.variant())
@@ -191,6 +198,7 @@ print(h.hexdigest())
 
 
 @pytest.mark.slow
+@needs_examples
 def test_renders_are_bit_identical_in_fresh_processes(mi_variant, tmp_path):
     """Two area lights and a constant environment; a PLY mesh with a texture (the torus example); path
     tracing: every fresh process renders the same bits for the same seeds.  Emitter order, Dr.Jit's
