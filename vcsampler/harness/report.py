@@ -661,10 +661,10 @@ def _denoiser_section(records, cfg, samplers) -> list[str]:
             after = "; ".join(f"{k} at {'/'.join(ns)} spp" for k, ns in _by(rs, "after").items())
             ratios = [r["mse_oidn_aux"][0] for r in rs if math.isfinite(r["mse_oidn_aux"][0])]
             raw = [r["mse"][0] for r in rs if math.isfinite(r["mse"][0])]
-            out.append(f"* `{scene}`, `{v}`: blue-noise error **{said}** (denoiser gain against `independent`'s). "
-                       f"After OIDN+aux its MSE is {after} than `independent`'s (independent / ours "
-                       f"{_g(_geomean(ratios))}x on geometric mean over the counts, {_g(_geomean(raw))}x before "
-                       "the denoiser).")
+            out.append(f"* `{scene}`, `{v}`: does blue-noise error help the denoiser? **{said}** (denoiser "
+                       f"gain against `independent`'s). Its MSE after OIDN+aux against `independent`'s: {after} "
+                       f"(independent / ours {_g(_geomean(ratios))}x on geometric mean over the counts, "
+                       f"{_g(_geomean(raw))}x before the denoiser).")
     return out
 
 

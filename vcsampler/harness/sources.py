@@ -237,7 +237,7 @@ def _structure(state, path) -> dict:
     return {"sensor": sensor, "film": films[0], "sampler": samplers[0] if samplers else None}
 
 
-def _file_props(state, nodes_unused=None):
+def _file_props(state):
     """``(node, key)`` of every string property naming a file (``filename`` and ``*_filename``)."""
     import mitsuba as mi
     for node in state.nodes:
