@@ -52,7 +52,7 @@ def cluster_check(out: Path, scene: str) -> dict:
     from vcsampler.cli.evaluate import config_from_args
     from vcsampler.harness import runner
     local_dir = out / scene.replace(".xml", "")
-    args = build_parser().parse_args(["eval", "--quick", "--scene", str(ROOT / "scenes" / scene), "--size", "64",
+    args = build_parser()[0].parse_args(["eval", "--quick", "--scene", str(ROOT / "scenes" / scene), "--size", "64",
                                       "64", "-o", str(local_dir), "--no-progress"])
     cfg = config_from_args(args)
     local = runner.collect(cfg)
