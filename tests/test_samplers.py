@@ -14,7 +14,7 @@ SAMPLERS = ["vcsampler", "bestcandidate", "zsobol"]
 def _sampler(mi, name, spp, w=1, h=1, **extra):
     d = {"type": name, "sample_count": spp, "film_width": w, "film_height": h}
     d.update({k: v for k, v in extra.items()
-              if name == "vcsampler" or k not in ("mask_size", "mask", "pattern", "sigma")})
+              if name == "vcsampler" or k not in ("mask_size", "mask", "pattern", "sigma", "rotations")})
     return mi.load_dict(d)
 
 
@@ -337,6 +337,7 @@ def _bias_stats(mi, imgs, reference):
 
 
 @pytest.mark.parametrize("name,extra", [("vcsampler", {"mask_size": 64}),
+                                        ("vcsampler", {"mask_size": 64, "rotations": "mask"}),
                                         ("vcsampler", {"mask_size": 64, "pattern": "net"}),
                                         ("bestcandidate", {}), ("zsobol", {})])
 def test_unbiased_against_independent(mi, vs, cbox_reference, name, extra):
@@ -356,7 +357,8 @@ def test_unbiased_against_independent(mi, vs, cbox_reference, name, extra):
     assert count > 300
     assert abs(t) < 4, t
     assert z2 < 1.8, z2
-    if name == "vcsampler" and extra.get("pattern") is None:
+    if name == "vcsampler" and extra.get("pattern") is None and extra.get("rotations") is None:
+        assert scene.sensors()[0].sampler().optimized_masks() is not None
         sampler = scene.sensors()[0].sampler()
         sampler._next_dim = lambda: mi.UInt32(0)  # a dimension bug: every call reuses dimension 0
         bad = np.stack([_np(mi.render(scene, seed=s)) for s in range(40)])
@@ -442,6 +444,28 @@ def test_bad_input(mi, vs, tmp_path):
         s.seed(0, 64)  # 64 lanes are no whole number of samples per pixel of a 5x5 film
     with pytest.raises(ValueError, match="sample_count"):
         s.set_sample_count(0)
+
+
+def test_rotations_optimized_fallback_and_file(mi, vs, tmp_path):
+    """The default reads the shipped optimised masks at a covered count, the rank-mask scheme at one the
+    set lacks (then its values equal rotations=mask's); a file from `vcsampler optimize` is read."""
+    from vcsampler.optimize import TrainingConfig, optimize_rotations
+    x, y = np.meshgrid(np.arange(8), np.arange(8))
+    for spp, covered in ((16, True), (100, False)):
+        opt = _sampler(mi, "vcsampler", spp, 8, 8)
+        old = _sampler(mi, "vcsampler", spp, 8, 8, rotations="mask")
+        assert (opt.optimized_masks() is not None) == covered and old.optimized_masks() is None
+        same = all(np.array_equal(a, b) for a, b in zip(opt.values_2d(x, y, 3, 2), old.values_2d(x, y, 3, 2)))
+        assert same != covered
+    path = optimize_rotations([2], TrainingConfig(side=16, masks=2, iterations=1000, edges=4, bumps=2,
+                                                  axis_steps=2)).save(tmp_path / "r.npz")
+    s = _sampler(mi, "vcsampler", 2, 4, 4, rotation_masks=str(path))
+    assert s.optimized_masks().side == 16
+    assert "optimized 2x16^2" in str(s)
+    with pytest.raises(Exception, match="rotations"):
+        _sampler(mi, "vcsampler", 4, rotations="sobol")
+    with pytest.raises(Exception, match="does not exist"):
+        _sampler(mi, "vcsampler", 4, rotation_masks=str(tmp_path / "missing.npz"))
 
 
 def test_mask_file_and_set_sample_count(mi, vs, tmp_path):

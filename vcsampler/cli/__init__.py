@@ -19,6 +19,7 @@ import sys
 # verb -> module of this package; the order is the order of `vcsampler --help`
 COMMANDS = {
     "mask": "mask",
+    "optimize": "optimize",
     "paper": "paper",
     "render": "render",
     "eval": "evaluate",

@@ -20,6 +20,19 @@ Each scene stresses other sample dimensions:
     A checkerboard plane under a small spherical area light with a sphere occluder between them:
     soft shadows, ``direct`` integrator with one emitter sample and no BSDF sample, so the
     integrand is smooth in the two light-sample dimensions (where blue noise should show best).
+``textured_light``
+    A copper and a plastic sphere on a rough-plastic floor lit by a rectangular area light whose
+    radiance is a checkered bitmap (written by the project), ``direct`` integrator with MIS: glossy
+    lobes (BSDF sampling of two GGX/Beckmann surfaces) against a light with sharp radiance edges
+    inside it (emitter sampling is by area, blind to the texture).
+``bokeh``
+    A thin lens with a wide aperture focused on a cube; small bright spheres far behind and in
+    front of the focal plane become disks of confusion, a checkered floor blurs with depth:
+    the aperture dimension dominates, ``direct`` integrator with MIS.
+``room``
+    A closed room with a procedural wood-grain floor texture (a bitmap written by the project), a
+    ceiling panel light and a small bright sphere light, ``path`` tracer with ``max_depth`` 7:
+    indirect light through many bounce dimensions, two lights of very different sizes.
 
 All films are ``hdrfilm`` with a box reconstruction filter (radius 0.5 px, no border): every
 sample lands in exactly one pixel, so the per-pixel error is what the sampler's screen-space
@@ -31,7 +44,7 @@ from pathlib import Path
 
 from ..validation import check_int
 
-SCENES = ("cornell", "envmap", "dof_motion", "soft_shadow")
+SCENES = ("cornell", "envmap", "dof_motion", "soft_shadow", "textured_light", "bokeh", "room")
 SCENE_VERSION = 2  # bump when a scene changes: it is part of every cache key
 MIN_SIZE, MAX_SIZE = 8, 1024
 
@@ -40,6 +53,9 @@ DESCRIPTIONS = {
     "envmap": "diffuse + glossy spheres lit only by an HDR sky-with-sun envmap, direct illumination (MIS)",
     "dof_motion": "thin lens (aperture) + open shutter (time, moving stripe texture), thin cylinders",
     "soft_shadow": "checkerboard plane, small spherical light, sphere occluder: smooth soft shadows",
+    "textured_light": "glossy copper + plastic spheres under a checker-textured area light, direct (MIS)",
+    "bokeh": "wide-aperture thin lens: out-of-focus bright spheres and floor, aperture dimension dominates",
+    "room": "room with wood-grain floor texture, panel + small sphere lights, path tracing (max_depth 7)",
 }
 
 
@@ -111,6 +127,34 @@ def envmap_path(assets_dir) -> Path:
                          sun_radius=2.0, sun_radiance=500.0, sky_radiance=1.0)
         write_envmap(path, img)
     return path
+
+
+def _texture_asset(assets_dir, name: str, make) -> str:
+    """A bitmap texture written once into ``assets_dir`` (OpenEXR, atomically) from ``make()``."""
+    path = Path(assets_dir) / name
+    if not path.exists():
+        from ..io import write_rgb_exr
+        write_rgb_exr(path, make())
+    return str(path)
+
+
+def _checker_light():
+    """64x64 radiance texture of the textured light: a 4x4 checker of tinted squares, up to 8."""
+    import numpy as np
+    t = (np.arange(64) + 0.5) / 64
+    x, y = np.meshgrid(t, t)
+    c = (np.floor(x * 4) + np.floor(y * 4)) % 2
+    return 8.0 * np.stack([0.2 + 0.8 * c * (0.6 + 0.4 * x), 0.2 + 0.8 * c, 0.2 + 0.8 * c * (1 - 0.5 * y)], -1)
+
+
+def _wood_grain():
+    """256x256 wood-grain albedo: rings around an off-centre axis, perturbed by two sines."""
+    import numpy as np
+    t = (np.arange(256) + 0.5) / 256
+    x, y = np.meshgrid(t, t)
+    r = np.sqrt((x - 0.3) ** 2 * 4 + (y - 0.6) ** 2) * 40 + 3 * np.sin(x * 17) + 2 * np.sin(y * 23)
+    v = 0.5 + 0.5 * np.sin(r)
+    return np.stack([0.35 + 0.3 * v, 0.2 + 0.2 * v, 0.1 + 0.08 * v], -1)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -203,7 +247,90 @@ def _soft_shadow(mi, size: int, assets_dir) -> dict:
     }
 
 
-_BUILDERS = {"cornell": _cornell, "envmap": _envmap, "dof_motion": _dof_motion, "soft_shadow": _soft_shadow}
+def _rgb(*v) -> dict:
+    return {"type": "rgb", "value": list(v)}
+
+
+def _diffuse(*v) -> dict:
+    return {"type": "diffuse", "reflectance": _rgb(*v)}
+
+
+def _textured_light(mi, size: int, assets_dir) -> dict:
+    T = mi.ScalarTransform4f
+    tex = _texture_asset(assets_dir, "checker_light_64_v1.exr", _checker_light)
+    return {
+        "type": "scene",
+        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 1},
+        "sensor": _perspective(mi, size, [0, 1.2, 4.0], [0, 0.5, 0], 40),
+        "floor": {"type": "rectangle", "to_world": T().rotate([1, 0, 0], -90).scale(4),
+                  "bsdf": {"type": "roughplastic", "distribution": "ggx", "alpha": 0.25,
+                           "diffuse_reflectance": _rgb(0.3, 0.35, 0.4)}},
+        "copper": {"type": "sphere", "center": [-0.7, 0.5, 0], "radius": 0.5,
+                   "bsdf": {"type": "roughconductor", "material": "Cu", "distribution": "ggx", "alpha": 0.08}},
+        "plastic": {"type": "sphere", "center": [0.7, 0.5, 0.3], "radius": 0.5,
+                    "bsdf": {"type": "roughplastic", "distribution": "beckmann", "alpha": 0.15,
+                             "diffuse_reflectance": _rgb(0.7, 0.7, 0.2)}},
+        "light": {"type": "rectangle",
+                  "to_world": T().translate([0.3, 2.2, -0.8]).rotate([1, 0, 0], 60).scale([1.2, 0.8, 1]),
+                  "emitter": {"type": "area", "radiance": {"type": "bitmap", "filename": tex}}},
+    }
+
+
+def _bokeh(mi, size: int, assets_dir) -> dict:
+    T = mi.ScalarTransform4f
+    d = {
+        "type": "scene",
+        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 1},
+        "sensor": {"type": "thinlens", "fov": 35, "fov_axis": "x", "aperture_radius": 0.12, "focus_distance": 2.5,
+                   "to_world": T().look_at(origin=[0, 0.6, 4], target=[0, 0.4, 0], up=[0, 1, 0]),
+                   "film": _film(size)},
+        "floor": {"type": "rectangle", "to_world": T().rotate([1, 0, 0], -90).scale(6),
+                  "bsdf": {"type": "diffuse", "reflectance": {
+                      "type": "checkerboard", "color0": _rgb(0.1, 0.1, 0.1), "color1": _rgb(0.7, 0.7, 0.7),
+                      "to_uv": mi.ScalarTransform3f().scale([12, 12])}}},
+        "cube": {"type": "cube", "to_world": T().translate([0, 0.3, 1.5]).rotate([0, 1, 0], 30).scale(0.3),
+                 "bsdf": _diffuse(0.8, 0.3, 0.2)},
+        "key": {"type": "sphere", "center": [2, 3, 3], "radius": 0.3,
+                "emitter": {"type": "area", "radiance": _rgb(40, 40, 38)}},
+    }
+    for i, (x, y, z) in enumerate([(-1.2, 0.9, -3), (-0.4, 1.3, -4), (0.5, 0.8, -3.5), (1.3, 1.2, -2.5),
+                                   (0.0, 0.2, -2.0), (-0.9, 0.3, 3.0), (0.7, 1.0, 3.2)]):
+        d[f"dot{i}"] = {"type": "sphere", "center": [x, y, z], "radius": 0.05,
+                        "emitter": {"type": "area", "radiance": _rgb(30, 20 + 5 * i, 10)}}
+    return d
+
+
+def _room(mi, size: int, assets_dir) -> dict:
+    T = mi.ScalarTransform4f
+    wood = _texture_asset(assets_dir, "wood_grain_256_v1.exr", _wood_grain)
+    white = _diffuse(0.7, 0.7, 0.7)
+    return {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 7},
+        "sensor": _perspective(mi, size, [0, 1.2, 2.8], [0, 0.9, 0], 60),
+        "floor": {"type": "rectangle", "to_world": T().rotate([1, 0, 0], -90).scale(3),
+                  "bsdf": {"type": "diffuse", "reflectance": {"type": "bitmap", "filename": wood}}},
+        "ceiling": {"type": "rectangle", "to_world": T().translate([0, 2.5, 0]).rotate([1, 0, 0], 90).scale(3),
+                    "bsdf": white},
+        "back": {"type": "rectangle", "to_world": T().translate([0, 1.25, -1.5]).scale([3, 1.25, 1]), "bsdf": white},
+        "left": {"type": "rectangle",
+                 "to_world": T().translate([-1.8, 1.25, 0]).rotate([0, 1, 0], 90).scale([3, 1.25, 1]),
+                 "bsdf": _diffuse(0.6, 0.2, 0.15)},
+        "right": {"type": "rectangle",
+                  "to_world": T().translate([1.8, 1.25, 0]).rotate([0, 1, 0], -90).scale([3, 1.25, 1]),
+                  "bsdf": _diffuse(0.2, 0.4, 0.6)},
+        "box": {"type": "cube", "to_world": T().translate([0.5, 0.35, -0.4]).rotate([0, 1, 0], 25).scale(0.35),
+                "bsdf": white},
+        "panel": {"type": "rectangle",
+                  "to_world": T().translate([-0.8, 2.49, -0.5]).rotate([1, 0, 0], 90).scale(0.25),
+                  "emitter": {"type": "area", "radiance": _rgb(18, 16, 13)}},
+        "bulb": {"type": "sphere", "center": [1.2, 1.6, -1.0], "radius": 0.12,
+                 "emitter": {"type": "area", "radiance": _rgb(30, 35, 40)}},
+    }
+
+
+_BUILDERS = {"cornell": _cornell, "envmap": _envmap, "dof_motion": _dof_motion, "soft_shadow": _soft_shadow,
+             "textured_light": _textured_light, "bokeh": _bokeh, "room": _room}
 
 
 def scene_dict(name: str, size: int, sampler: dict, assets_dir) -> dict:

@@ -1,4 +1,4 @@
-"""The ``vcsampler`` Mitsuba sampler: stratified per-pixel sets, rotated by a tiled void-and-cluster mask.
+"""The ``vcsampler`` Mitsuba sampler: per-pixel lattices rotated by tiled masks, blue-noise error on screen.
 
 .. pluginparameters::
 
@@ -18,6 +18,15 @@
    - ``lattice`` | ``net``
    - ``lattice``
    - per-pixel base set of the 2D dimensions (:class:`Pattern`, design below)
+ * - ``rotations``
+   - ``optimized`` | ``mask``
+   - ``optimized``
+   - where the 2D dimensions' rotations come from: the optimised rotation masks of the sample count
+     (:mod:`vcsampler.optimize`), or two shifted copies of the rank mask (:class:`Rotations`)
+ * - ``rotation_masks``
+   - string
+   - the shipped set
+   - rotation-mask file from ``vcsampler optimize``, relative to the scene file
  * - ``mask``
    - string
    - --
@@ -64,8 +73,17 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
 
   - ``lattice`` (default): the Korobov rank-1 lattice ``(k/n, {k g/n})`` with the best minimum distance
     (``g`` coprime to ``n``, so both projections are stratified like the 1D case), shifted by
-    ``(u_x B1 + u_y B2) / n`` with ``B1, B2`` its reduced basis: a shift within one lattice cell, so
-    again a smooth, 1-periodic error in ``(u_x, u_y)`` and blue noise at every sample count;
+    ``(u_x B1 + u_y B2) / n`` with ``B1, B2`` its reduced basis: a shift within one lattice cell.
+    With ``rotations = optimized`` (default) ``(u_x, u_y)`` is read from the *optimised rotation
+    masks* of the sample count (:class:`OptimizedRotation`): 64 x 64 permutations of a grid of
+    shifts, optimised from the void-and-cluster mask for the squared error after a 1-pixel Gaussian
+    filter on random edges, image-row/column edges and smooth bumps (:mod:`vcsampler.optimize`),
+    mask 0 for the film position (dimension 0) and masks 1-3 in turn for the later 2D dimensions.
+    They make the error itself blue noise, jointly in both coordinates and along the lattice's own
+    error frequencies; the two independently shifted scalar masks of ``rotations = mask`` are blue
+    per coordinate only.  Counts the set has no masks for (the shipped set: 1-64, 128, 256) use
+    ``rotations = mask``.  Each sample stays exactly uniform either way (proof in
+    :mod:`vcsampler.optimize.rotations`);
   - ``net`` (``n = 2**m`` only): the (0,m,2)-net of the first ``n`` Sobol points (van der Corput,
     Sobol_2), its strata digitally shifted (xor) by a hash of (dimension, pixel), with
     ``(u_x, u_y) / n`` as the offset inside the finest stratum: the net property is kept exactly in
@@ -154,6 +172,29 @@ def resolve_mask(path=None, size=DEFAULT_MASK_SIZE, sigma=1.5, seed=0) -> RankMa
     return _generated_mask(size, check_sigma(sigma), check_seed(seed))
 
 
+class Rotations(str, enum.Enum):
+    """Where the 2D dimensions' rotations come from (property ``rotations``)."""
+
+    OPTIMIZED = "optimized"  # the optimised rotation masks of the sample count (vcsampler.optimize)
+    MASK = "mask"            # two toroidally shifted copies of the rank mask, one per coordinate
+
+    def __str__(self):
+        return self.value
+
+    __format__ = str.__format__
+
+    @classmethod
+    def parse(cls, value) -> Rotations:
+        try:
+            return cls(value)
+        except ValueError:
+            names = ", ".join(repr(p.value) for p in cls)
+            raise ValueError(f"vcsampler: property 'rotations' must be one of {names}, got {value!r}") from None
+
+
+DEFAULT_ROTATIONS = Rotations.OPTIMIZED
+
+
 @dataclass(frozen=True)
 class Parameters:
     """Every property of a ``vcsampler`` plugin, read and checked (:meth:`VCSampler.read_parameters`)."""
@@ -161,6 +202,8 @@ class Parameters:
     screen: ScreenParameters
     pattern: Pattern
     mask: RankMask
+    rotations: Rotations = DEFAULT_ROTATIONS
+    rotation_set: object = None   # a vcsampler.optimize.RotationSet (None: rotations = mask)
 
 
 # ---- the arithmetic (numpy or Dr.Jit through `ops`) -----------------------------------------------
@@ -253,6 +296,43 @@ class Lanes(NamedTuple):
     mx: object      # pixel column modulo the mask's columns
     my: object      # pixel row modulo the mask's rows
     pixkey: object  # hash of the absolute pixel coordinates
+    rx: object = None  # pixel column modulo the side of the optimised rotation masks
+    ry: object = None  # pixel row modulo that side
+
+
+class OptimizedRotation:
+    """``(u1, u2)`` of a 2D dimension in fixed point from the optimised rotation masks of one sample count.
+
+    Dimension 0 (Mitsuba's film position) reads mask 0, a later dimension ``d`` mask
+    ``1 + (d - 1) mod (K - 1)``; each under a toroidal offset hashed from (seed, dimension, round), so
+    dimensions sharing a mask are decorrelated.  The value ``v`` of the pixel is the grid cell
+    ``(v >> log2 M, v & (M - 1))``; the bits below it are a uniform jitter from two further hashes.
+    With the offset and jitter uniform and the mask a permutation, ``(u1, u2)`` is exactly uniform on
+    ``[0, 1)^2`` (proof: :mod:`vcsampler.optimize.rotations`).
+    """
+
+    def __init__(self, ops, masks):
+        self.ops = ops
+        v = np.asarray(masks.values, dtype=np.uint32)
+        self.count, self.side = v.shape[0], v.shape[1]
+        self.table = ops.table(v.reshape(-1))
+        self.bits = self.side.bit_length() - 1
+
+    def mask_index(self, dim):
+        """0 for dimension 0, ``1 + (dim - 1) mod (K - 1)`` for the others."""
+        if self.count == 1:
+            return dim * 0
+        return self.ops.select(dim == 0, dim * 0, 1 + (dim + (self.count - 2)) % (self.count - 1))
+
+    def __call__(self, key, dim, rx, ry):
+        M, b = self.side, self.bits
+        h = hashing.mix32(key ^ hashing.SALT_A)
+        sx = (rx + (h & (M - 1))) & (M - 1)
+        sy = (ry + ((h >> 16) & (M - 1))) & (M - 1)
+        v = self.ops.gather(self.table, self.mask_index(dim) * (M * M) + sy * M + sx)
+        j1 = hashing.mix32(key ^ hashing.SALT_B) >> b
+        j2 = hashing.mix32(key ^ hashing.SALT_E) >> b
+        return ((v >> b) << (32 - b)) | j1, ((v & (M - 1)) << (32 - b)) | j2
 
 
 class Values:
@@ -262,8 +342,9 @@ class Values:
     fixed-point value(s) of dimension ``dim`` for :class:`Lanes`.
     """
 
-    def __init__(self, ops, rotation: MaskRotation, n: int, pattern: Pattern):
+    def __init__(self, ops, rotation: MaskRotation, n: int, pattern: Pattern, optimized=None):
         self.ops, self.rotation, self.n, self.pattern = ops, rotation, n, pattern
+        self.optimized = OptimizedRotation(ops, optimized) if optimized is not None else None
         self.lattice = ops.table(patterns.lattice_1d(n))
         if pattern is Pattern.NET:
             if n & (n - 1):
@@ -296,8 +377,11 @@ class Values:
         """
         ops, n, base = self.ops, self.n, self.base
         key = dimension_key(lanes.rkey, dim)
-        ux = self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey)
-        uy = self.rotation(key, hashing.SALT_B, lanes.mx, lanes.my, lanes.pixkey)
+        if self.optimized is not None:
+            ux, uy = self.optimized(key, dim, lanes.rx, lanes.ry)
+        else:
+            ux = self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey)
+            uy = self.rotation(key, hashing.SALT_B, lanes.mx, lanes.my, lanes.pixkey)
         if n == 1:
             return base[0] + ux, base[1] + uy
         pkey = hashing.combine(key, lanes.pixkey)
@@ -331,38 +415,63 @@ class VCSampler(ScreenSampler):
         screen = ScreenParameters.read(props)
         pattern = Pattern.parse(props.get("pattern", DEFAULT_PATTERN.value))
         path = props.get("mask")
-        if path:  # relative to the scene file, like Mitsuba's own file properties
-            mi = cls.mi
-            resolver = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
-            path = str(resolver.resolve(str(path)))
+        if path:
+            path = cls._resolve(path)
         size = props.get("mask_size", DEFAULT_MASK_SIZE)
         if isinstance(size, float) and size.is_integer():
             size = int(size)
         mask = resolve_mask(path, size, props.get("sigma", 1.5), props.get("mask_seed", 0))
-        return Parameters(screen, pattern, mask)
+        rotations = Rotations.parse(props.get("rotations", DEFAULT_ROTATIONS.value))
+        rset = None
+        if rotations is Rotations.OPTIMIZED:
+            from ..optimize import default_rotations, load_rotations
+            rpath = props.get("rotation_masks")
+            rset = load_rotations(cls._resolve(rpath)) if rpath else default_rotations()
+        return Parameters(screen, pattern, mask, rotations, rset)
+
+    @classmethod
+    def _resolve(cls, path) -> str:
+        """``path`` relative to the scene file, like Mitsuba's own file properties."""
+        mi = cls.mi
+        resolver = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
+        return str(resolver.resolve(str(path)))
 
     def _configure(self, params: Parameters) -> None:
         ScreenSampler._configure(self, params.screen)
         self.pattern = params.pattern
         self.mask = params.mask
+        self.rotations = params.rotations
+        self.rotation_set = params.rotation_set
+        self._rside = self.rotation_set.config.side if self.rotation_set is not None else 1
         rows, cols = self.mask.shape
         self._rotation = MaskRotation(self._ops, rotation_table(self.mask.ranks), rows, cols)
         self._on_sample_count()
 
+    def optimized_masks(self):
+        """The optimised rotation masks used at the current sample count, or ``None`` when the 2D
+        dimensions use the rank mask (``rotations = mask``, ``pattern = net``, or a sample count the
+        rotation set has no masks for: then the rank-mask scheme, as documented above)."""
+        if self.rotation_set is None or self.pattern is not Pattern.LATTICE:
+            return None
+        return self.rotation_set.get(self._spp)
+
     def _on_sample_count(self):
-        self._tables.values = Values(self._ops, self._rotation, self._spp, self.pattern)
+        self._tables.values = Values(self._ops, self._rotation, self._spp, self.pattern, self.optimized_masks())
 
     def _seed_pixels(self, lx, ly):
         rows, cols = self.mask.shape
         g = self._grid
         self._mx = (lx + (g.origin_x % cols)) % cols
         self._my = (ly + (g.origin_y % rows)) % rows
+        m = self._rside
+        self._rx = (lx + (g.origin_x % m)) & (m - 1)
+        self._ry = (ly + (g.origin_y % m)) & (m - 1)
 
     def _extra_state(self):
-        return (self._mx, self._my)
+        return (self._mx, self._my, self._rx, self._ry)
 
     def _lanes(self) -> Lanes:
-        return Lanes(self._rkey, self._sample_index(), self._mx, self._my, self._pixkey)
+        return Lanes(self._rkey, self._sample_index(), self._mx, self._my, self._pixkey, self._rx, self._ry)
 
     def _sample_1d(self):
         return self._tables.values.value_1d(self._lanes(), self._next_dim())
@@ -383,10 +492,13 @@ class VCSampler(ScreenSampler):
         rows, cols = self.mask.shape
         u = lambda a: ops.u32(hashing.u32(a.ravel()))  # noqa: E731
         rkey = ops.u32([hashing.combine_int(self.render_key(render_seed), 0)])
-        lanes = Lanes(rkey, u(index), u(x % cols), u(y % rows), pixel_key(u(x), u(y)))
+        m = self._rside
+        lanes = Lanes(rkey, u(index), u(x % cols), u(y % rows), pixel_key(u(x), u(y)), u(x % m), u(y % m))
         vx, vy = self._tables.values.value_2d(lanes, ops.u32([dimension]))
         return tuple(np.asarray(ops.to_float(v), dtype=np.float64).reshape(x.shape) for v in (vx, vy))
 
     def to_string(self):
-        return (ScreenSampler.to_string(self)[:-1] + f", pattern={self.pattern.value!r}, "
+        opt = self.optimized_masks()
+        rot = f"optimized {opt.masks}x{opt.side}^2" if opt is not None else "mask"
+        return (ScreenSampler.to_string(self)[:-1] + f", pattern={self.pattern.value!r}, rotations={rot}, "
                 f"mask={self.mask.shape[0]}x{self.mask.shape[1]} sigma={self.mask.sigma}]")

@@ -1,0 +1,135 @@
+"""Sampler-level error table: each sampler's own sample values on held-out test integrands, per pixel.
+
+Every sampler (Mitsuba's and ours) draws the first 2D dimensions of a 64x64 film as a wavefront
+integrator would (``vcsampler.check.draw``); every pixel then integrates the *same* test function,
+so the per-pixel error image shows how the sampler distributes error over the screen.  Integrands
+(none of them used to train the rotation masks: other seeds):
+
+* ``edges 0-1`` / ``edges 2-3`` -- 192 random Heavisides on dimension pair 0-1 (the film position in
+  Mitsuba) and on pair 2-3 (the first shading pair);
+* ``bumps 2-3`` -- 64 smooth Gaussian bumps on pair 2-3;
+* ``products`` -- 96 products ``f(x0, x1) g(x2, x3)`` of an edge on each pair (the pairing of the two
+  pairs' samples inside a pixel matters: cross-pair structure).
+
+Printed per integrand family and sample count, for every sampler, ratios over ``independent`` at the
+same count (higher is better):
+
+* ``plain`` -- MSE of the per-pixel error;
+* ``blur`` -- MSE after a toroidal Gaussian of 1 pixel (the harness's blurred MSE);
+* ``gain`` -- ``blur / plain``: how much more the screen-space filter removes than from white noise.
+
+Samplers that round the sample count (``stratified``, ``ldsampler``, ``orthogonal``) are shown only at
+counts they really render.  Intervals: the standard error of the mean over seeds, as a relative
+half-width of the ratio (``+-``).  Run: ``python eval/sampler_level.py [--spp 1,2,4,8,16] [--seeds 8]``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+DEFAULT_SAMPLERS = ("independent", "stratified", "multijitter", "orthogonal", "ldsampler", "zsobol",
+                    "vcsampler", "vcsampler:rotations=mask", "vcsampler:pattern=net")
+SIZE = 64
+
+
+def families(seed: int = 20261215):
+    from vcsampler.optimize import integrands
+    rng = np.random.default_rng(seed)
+    return {"edges 0-1": (0, integrands.edges(192, rng)), "edges 2-3": (1, integrands.edges(192, rng)),
+            "bumps 2-3": (1, integrands.bumps(64, rng)),
+            "products": (None, (integrands.edges(96, rng), integrands.edges(96, rng)))}
+
+
+def _indicator(samples, fam):
+    """(F, P, n) values of the edges of ``fam`` at ``samples`` (P, n, 2)."""
+    p = fam.params
+    return (p[:, 0, None, None] * samples[None, :, :, 0] + p[:, 1, None, None] * samples[None, :, :, 1]
+            < p[:, 2, None, None]).astype(np.float32)
+
+
+def errors(samples, fams):
+    """{family: (F, H, W) per-pixel errors} for ``samples`` (H, W, n, 4)."""
+    from vcsampler.optimize import integrands
+    h, w, n, _ = samples.shape
+    out = {}
+    for name, (pair, fam) in fams.items():
+        if pair is not None:
+            s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
+            out[name] = integrands.error_table(s, fam).T.reshape(-1, h, w).astype(np.float64)
+        else:
+            f, g = fam
+            a = _indicator(samples[..., 0:2].reshape(h * w, n, 2), f)
+            b = _indicator(samples[..., 2:4].reshape(h * w, n, 2), g)
+            est = (a * b).mean(axis=2)
+            out[name] = (est - (f.integrals * g.integrals)[:, None]).reshape(-1, h, w)
+    return out
+
+
+def measure(spec: str, spp: int, seeds: int, fams):
+    """(used spp, {family: (plain per seed, blurred per seed)})."""
+    from vcsampler.check.draw import _draw_one, load_sampler
+    from vcsampler.harness import entries, metrics
+    name, opts = entries.parse_entry(spec)
+    smp = load_sampler({"type": name, **opts}, spp, SIZE, SIZE)
+    used = int(smp.sample_count())
+    res = {k: ([], []) for k in fams}
+    for seed in range(seeds):
+        vals = _draw_one(smp, seed, SIZE * SIZE * used, used, (2, 2)).reshape(SIZE, SIZE, used, 4)
+        for k, e in errors(vals.astype(np.float64), fams).items():
+            res[k][0].append(float((e ** 2).mean()))
+            res[k][1].append(float(np.mean([metrics.blurred_mse(x, 1.0) for x in e])))
+    return used, res
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--spp", default="1,2,4,8,16", help="comma-separated sample counts")
+    ap.add_argument("--seeds", type=int, default=8, help="seeds per sampler and count (>= 2)")
+    ap.add_argument("--samplers", default=",".join(DEFAULT_SAMPLERS), help="comma-separated entries name[:k=v]")
+    args = ap.parse_args(argv)
+    spps = [int(x) for x in args.spp.split(",")]
+    if args.seeds < 2:
+        raise SystemExit("--seeds must be >= 2")
+    import mitsuba as mi
+
+    import vcsampler
+    vcsampler.variant()
+    mi.set_log_level(mi.LogLevel.Error)
+    fams = families()
+    specs = [s for s in args.samplers.split(",") if s]
+    if "independent" not in specs:
+        specs.insert(0, "independent")
+    table = {}
+    for spec in specs:
+        for n in spps:
+            table[(spec, n)] = measure(spec, n, args.seeds, fams)
+    print(f"# Sampler-level errors, {SIZE}x{SIZE} pixels, {args.seeds} seeds: ratio independent / sampler "
+          f"(higher is better; +- relative standard error)\n")
+    for fam in fams:
+        print(f"## {fam}\n")
+        print("| sampler | " + " | ".join(f"{n} spp: plain / blur / gain" for n in spps) + " |")
+        print("|---|" + "---|" * len(spps))
+        for spec in specs:
+            row = []
+            for n in spps:
+                used, res = table[(spec, n)]
+                if used != n:
+                    row.append("-")
+                    continue
+                p0, b0 = (np.array(v) for v in table[("independent", n)][1][fam])
+                p, b = (np.array(v) for v in res[fam])
+                rel = np.sqrt((p.std(ddof=1) / p.mean()) ** 2 / len(p) + (p0.std(ddof=1) / p0.mean()) ** 2 / len(p0))
+                rp, rb = p0.mean() / p.mean(), b0.mean() / b.mean()
+                row.append(f"{rp:.2f} / {rb:.2f} / {rb / rp:.2f} (+-{100 * rel:.0f}%)")
+            print(f"| {spec} | " + " | ".join(row) + " |")
+        print()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

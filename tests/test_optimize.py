@@ -1,0 +1,237 @@
+"""The rotation-mask optimiser: integrands, the energy and its swap updates, masks, files, uniformity."""
+import numpy as np
+import pytest
+
+from vcsampler.optimize import anneal, integrands, rotations
+from vcsampler.optimize.rotations import (
+    RotationFileError,
+    RotationMasks,
+    TrainingConfig,
+    default_rotations,
+    initial_assignment,
+    lattice_sets,
+    load_rotations,
+    optimize_count,
+)
+
+
+def _grid(res=1024):
+    t = (np.arange(res) + 0.5) / res
+    return np.meshgrid(t, t, indexing="ij")
+
+
+# ---- integrands ------------------------------------------------------------------------------------
+
+def test_edge_and_bump_integrals_are_exact():
+    """Exact integrals against a 1024^2 midpoint rule (error <= ~1/1024 for edges, ~1e-6 for bumps)."""
+    rng = np.random.default_rng(3)
+    e = integrands.edges(40, rng)
+    x, y = _grid()
+    for (nx, ny, c), area in zip(e.params, e.integrals):
+        assert abs((nx * x + ny * y < c).mean() - area) < 2e-3
+    b = integrands.bumps(20, rng)
+    for (mx, my, sx, sy), val in zip(b.params, b.integrals):
+        assert abs(np.exp(-0.5 * (((x - mx) / sx) ** 2 + ((y - my) / sy) ** 2)).mean() - val) < 1e-5
+    r = integrands.axis_steps(10, 1, rng)
+    assert r.kernel == anneal.ROWS and np.allclose(r.params[:, :2], [0, 1])
+    assert np.allclose(r.integrals, r.params[:, 2])
+
+
+def test_error_table_matches_direct_evaluation():
+    rng = np.random.default_rng(4)
+    pts = rng.random((7, 5, 2))
+    for fam in (integrands.edges(9, rng, weight=2.0), integrands.bumps(6, rng)):
+        t = integrands.error_table(pts, fam)
+        for v in range(7):
+            for f in range(len(fam)):
+                p = fam.params[f]
+                x, y = pts[v, :, 0], pts[v, :, 1]
+                vals = ((p[0] * x + p[1] * y < p[2]).astype(float) if fam.kind == "edge" else
+                        np.exp(-0.5 * (((x - p[0]) / p[2]) ** 2 + ((y - p[1]) / p[3]) ** 2)))
+                assert t[v, f] == pytest.approx(fam.weight * (vals.mean() - fam.integrals[f]), abs=1e-6)
+    with pytest.raises(ValueError, match="points must be"):
+        integrands.error_table(np.zeros((3, 2)), fam)
+
+
+# ---- the energy --------------------------------------------------------------------------------
+
+def _fft_blur(img, sigma):
+    """Toroidal convolution with the sampled, normalised Gaussian of filter_kernel (truncated at 3 sigma)."""
+    m = img.shape[0]
+    h = int(np.ceil(3 * sigma))
+    x = np.arange(-h, h + 1)
+    g = np.exp(-0.5 * (x / sigma) ** 2)
+    g /= g.sum()
+    k = np.zeros(m)
+    k[x % m] = g
+    k2 = np.outer(k, k)
+    return np.real(np.fft.ifft2(np.fft.fft2(img) * np.fft.fft2(k2)))
+
+
+def test_energy_is_blurred_squared_error():
+    """E(a) = sum_f ||G * e_f||^2 for area integrands, and the row kernel filters along rows only."""
+    rng = np.random.default_rng(5)
+    m = 16
+    table = rng.normal(size=(m * m, 3)).astype(np.float32)
+    a = rng.permutation(m * m)
+    e = table[a].astype(np.float64).T.reshape(3, m, m)
+    want = sum((_fft_blur(e[f], 1.0) ** 2).sum() for f in range(3))
+    got = anneal.energy(table, [anneal.AREA] * 3, a, m, sigma=1.0)
+    assert got == pytest.approx(want, rel=1e-4)
+    # rows: each row's error blurred by the 1D Gaussian (a horizontal image edge on that row only)
+    got_rows = anneal.energy(table, [anneal.ROWS] * 3, a, m)
+    want_rows = 0.0
+    for f in range(3):
+        for row in range(m):
+            one = np.zeros((m, m))
+            one[row] = e[f, row]
+            want_rows += (_fft_blur(one, 1.0) ** 2).sum()
+    assert got_rows == pytest.approx(want_rows, rel=1e-4)
+
+
+def test_swap_optimize_keeps_a_permutation_and_lowers_the_energy():
+    rng = np.random.default_rng(6)
+    m = 32
+    sets = lattice_sets(4, m)
+    fams = [integrands.edges(24, rng), integrands.axis_steps(8, 1, rng), integrands.axis_steps(8, 0, rng)]
+    table = np.concatenate([integrands.error_table(sets, f) for f in fams], axis=1)
+    kinds = np.concatenate([np.full(len(f), f.kernel) for f in fams])
+    a0 = initial_assignment(m, 0)
+    a, e0, e1, acc = anneal.swap_optimize(table, kinds, a0, m, iterations=60_000, seed=1)
+    assert np.array_equal(np.sort(a), np.arange(m * m))
+    assert acc > 100 and e1 < 0.8 * e0
+    # the incrementally updated energy is the energy of the result
+    assert e1 == pytest.approx(anneal.energy(table, kinds, a, m), rel=1e-6)
+    assert e0 == pytest.approx(anneal.energy(table, kinds, a0, m), rel=1e-6)
+    # deterministic: same inputs, same permutation
+    b = anneal.swap_optimize(table, kinds, a0, m, iterations=60_000, seed=1)[0]
+    assert np.array_equal(a, b)
+    c = anneal.swap_optimize(table, kinds, a0, m, iterations=60_000, seed=2)[0]
+    assert not np.array_equal(a, c)
+
+
+def test_swap_optimize_bad_input():
+    t = np.zeros((16, 2), np.float32)
+    with pytest.raises(ValueError, match="sorted"):
+        anneal.swap_optimize(t, [anneal.ROWS, anneal.AREA], np.arange(16), 4)
+    with pytest.raises(ValueError, match="permutation"):
+        anneal.swap_optimize(t, [0, 0], np.zeros(16, int), 4)
+    with pytest.raises(ValueError, match="radius"):
+        anneal.swap_optimize(t, [0, 0], np.arange(16), 4, radius=4)
+    with pytest.raises(ValueError, match="sigma"):
+        anneal.filter_kernel(0.0)
+
+
+# ---- masks ---------------------------------------------------------------------------------------
+
+def test_lattice_sets_cover_the_torus_uniformly():
+    """Over all values of a mask (and a uniform jitter), the n points of every value together cover
+    the torus uniformly: per value the set is a shifted lattice, and the shifts tile the lattice cell.
+    With cell-centre values on a 16^2 grid and n = 5, the 16^2 * 5 points hit each of the 40 x 32
+    bins of a 1/40 x 1/32 grid equally often to within one point."""
+    side = 16
+    for n in (1, 2, 5, 8):
+        pts = lattice_sets(n, side).reshape(-1, 2)
+        assert pts.shape == (side * side * n, 2)
+        h, _, _ = np.histogram2d(pts[:, 0], pts[:, 1], bins=(8, 8), range=[[0, 1], [0, 1]])
+        assert h.max() - h.min() <= max(2, 0.15 * h.mean()), (n, h.min(), h.max())
+        # each value's set is the lattice: both projections take n distinct strata
+        one = lattice_sets(n, side)[7]
+        assert len(np.unique(np.floor(one[:, 0] * n))) == n
+        assert len(np.unique(np.floor(one[:, 1] * n))) == n
+
+
+def test_initial_assignment_is_a_permutation_from_the_rank_mask():
+    a = initial_assignment(32, 0)
+    assert np.array_equal(np.sort(a), np.arange(32 * 32))
+    assert np.array_equal(a, initial_assignment(32, 0))
+    assert not np.array_equal(a, initial_assignment(32, 1))
+    from vcsampler import cached_mask
+    ranks = cached_mask(32, 1.5, 0).ranks.ravel()
+    assert np.array_equal(a // 32, ranks // 32)  # value rows are the quantised ranks
+
+
+def test_optimized_masks_make_held_out_errors_bluer():
+    """A mask of 4 spp (32^2, 150k swaps) against its void-and-cluster start, on 96 edges and 32
+    bumps it was not trained on: the blurred squared error drops by more than a quarter while the
+    plain error (a permutation's mean of the same table) is unchanged."""
+    cfg = TrainingConfig(side=32, masks=1, iterations=150_000)
+    masks, stats = optimize_count(4, cfg)
+    rng = np.random.default_rng(1234)
+    sets = lattice_sets(4, 32)
+    for fam in (integrands.edges(96, rng), integrands.bumps(32, rng)):
+        t = integrands.error_table(sets, fam)
+        kinds = np.full(len(fam), anneal.AREA)
+        before = anneal.energy(t, kinds, initial_assignment(32, 0), 32)
+        after = anneal.energy(t, kinds, masks.values[0].ravel(), 32)
+        assert after < 0.75 * before, (fam.kind, before, after)
+    assert stats[0]["energy"] < stats[0]["energy_initial"]
+
+
+def test_rotation_set_file_roundtrip_and_errors(tmp_path):
+    cfg = TrainingConfig(side=16, masks=2, iterations=2000, edges=8, bumps=4, axis_steps=4)
+    rset = rotations.optimize_rotations([1, 3], cfg)
+    path = rset.save(tmp_path / "r.npz")
+    back = load_rotations(path)
+    assert back.counts == (1, 3) and back.config == cfg
+    for n in (1, 3):
+        assert np.array_equal(back.get(n).values, rset.get(n).values)
+    assert back.get(2) is None
+    # the same configuration gives the same bits, whatever the number of jobs
+    again = rotations.optimize_rotations([3], cfg, jobs=2)
+    assert np.array_equal(again.get(3).values, rset.get(3).values)
+    # a non-permutation, a foreign file, a truncated file
+    bad = rset.get(3).values.copy()
+    bad[0, 0, 0] = bad[0, 0, 1]
+    with pytest.raises(RotationFileError, match="not a permutation"):
+        RotationMasks(3, rset.get(3).generator, bad).check()
+    np.savez(tmp_path / "foreign.npz", x=np.zeros(3))
+    with pytest.raises(RotationFileError, match="not a rotation-mask file"):
+        load_rotations(tmp_path / "foreign.npz")
+    (tmp_path / "cut.npz").write_bytes(path.read_bytes()[:200])
+    with pytest.raises(RotationFileError):
+        load_rotations(tmp_path / "cut.npz")
+    with pytest.raises(FileNotFoundError):
+        load_rotations(tmp_path / "missing.npz")
+
+
+@pytest.mark.parametrize("kw,match", [({"side": 12}, "side"), ({"masks": 0}, "masks"), ({"sigma": 0}, "sigma"),
+                                      ({"iterations": -1}, "iterations"), ({"edges": 0, "bumps": 0}, "edges"),
+                                      ({"seed": -1}, "seed"), ({"radius": 64}, "radius")])
+def test_training_config_checks(kw, match):
+    with pytest.raises(ValueError, match=match):
+        TrainingConfig(**kw)
+
+
+def test_shipped_set():
+    """The package data: every count 1..64 and 128, 256; four 64^2 permutation masks each (checked on load)."""
+    rset = default_rotations()
+    assert set(range(1, 65)) | {128, 256} == set(rset.counts)
+    m = rset.get(16)
+    assert m.values.shape == (4, 64, 64) and m.side == 64 and m.masks == 4
+
+
+# ---- the plugin's fixed-point lookup ------------------------------------------------------------------
+
+def test_optimized_rotation_is_uniform_and_reads_the_mask():
+    """OptimizedRotation in numpy: (u1, u2) lands in the grid cell of the mask value at the shifted
+    pixel (the offset: the low 6 bits of each 16-bit half of a hash of the key), in the mask of the
+    dimension; over 65536 keys the 64^2 values are hit as often as a uniform draw would (chi-square
+    with 4095 degrees of freedom: mean 4095, sd 90; bound +-5 sd)."""
+    from vcsampler.samplers import hashing
+    from vcsampler.samplers.base import NumpyOps
+    from vcsampler.samplers.vcsampler import OptimizedRotation
+    masks = default_rotations().get(4)
+    rot = OptimizedRotation(NumpyOps(), masks)
+    keys = np.arange(1 << 16, dtype=np.uint32)
+    u1, u2 = rot(keys, np.uint32(3), np.uint32(5), np.uint32(9))
+    cell = (u1 >> 26) * 64 + (u2 >> 26)
+    h = hashing.mix32(keys ^ np.uint32(hashing.SALT_A))
+    sx, sy = (5 + (h & 63)) & 63, (9 + ((h >> 16) & 63)) & 63
+    k = 1 + (3 - 1) % 3
+    assert np.array_equal(cell, masks.values[k][sy, sx].astype(np.uint32))
+    # offsets: the distribution of mask positions over the keys is close to uniform, so values are too
+    counts = np.bincount(cell.astype(np.int64), minlength=64 * 64)
+    chi2 = ((counts - 16.0) ** 2 / 16.0).sum()
+    assert 4095 - 450 < chi2 < 4095 + 450, chi2
+    assert rot.mask_index(np.uint32(0)) == 0 and rot.mask_index(np.uint32(4)) == 1

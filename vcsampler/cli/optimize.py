@@ -1,0 +1,81 @@
+"""``vcsampler optimize``: optimise rotation masks for the ``vcsampler`` plugin and write them to a file."""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+HELP = "optimise the rotation masks of the vcsampler plugin (blue-noise error at each sample count)"
+DESCRIPTION = (
+    "Optimise, for each sample count, the masks of per-pixel lattice rotations that the vcsampler plugin "
+    "reads for its 2D dimensions (mask 0: film position; the others: lens, time, BSDF and emitter "
+    "pairs), starting from the void-and-cluster rank mask and swapping values to minimise the squared "
+    "error after a Gaussian screen-space filter over random edges, image-row and -column edges and "
+    "smooth bumps. Every mask stays a permutation of its value grid, so every sample stays exactly "
+    "uniform. Without options this rebuilds the set shipped in the package (vcsampler/data/rotations.npz). "
+    "Use the file with <string name=\"rotation_masks\" value=\"FILE\"/> in the sampler.")
+
+
+def parse_counts(text: str) -> list[int]:
+    """``"1-16,32,64"`` -> ``[1, ..., 16, 32, 64]``; ValueError naming ``--counts`` otherwise."""
+    out = []
+    for part in str(text).split(","):
+        part = part.strip()
+        try:
+            if "-" in part:
+                lo, hi = (int(x) for x in part.split("-", 1))
+                if lo > hi:
+                    raise ValueError
+                out.extend(range(lo, hi + 1))
+            else:
+                out.append(int(part))
+        except ValueError:
+            raise ValueError(f"--counts: expected comma-separated counts or ranges such as '1-64,128,256', "
+                             f"got {part!r}") from None
+    return out
+
+
+def add_arguments(p):
+    from ..optimize.rotations import DEFAULT_COUNTS, TrainingConfig
+    d = TrainingConfig()
+    default_counts = f"1-64,{','.join(str(n) for n in DEFAULT_COUNTS if n > 64)}"
+    p.add_argument("-o", "--output", default="rotations.npz", help="output file (.npz)")
+    p.add_argument("--counts", default=default_counts,
+                   help="sample counts to optimise: comma-separated counts and ranges, each in [1, 4096]")
+    p.add_argument("--side", type=int, default=d.side, help="mask side M, a power of two in [8, 256]")
+    p.add_argument("--masks", type=int, default=d.masks,
+                   help="masks per count (>= 1): mask 0 for the film position, the rest for other 2D dimensions")
+    p.add_argument("--sigma", type=float, default=d.sigma, help="screen-space Gaussian of the energy, pixels (> 0)")
+    p.add_argument("--iterations", type=int, default=d.iterations, help="proposed swaps per mask (>= 0)")
+    p.add_argument("--seed", type=int, default=d.seed, help="seed of integrands, initial masks and search (>= 0)")
+    p.add_argument("-j", "--jobs", type=int, default=2, help="worker processes (>= 1)")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def run(args) -> int:
+    from ..optimize.rotations import TrainingConfig, optimize_rotations
+
+    out = Path(args.output)
+    if out.suffix.lower() != ".npz":
+        raise ValueError(f"--output must end in .npz, got {out.name!r}")
+    if out.exists() and out.is_dir():
+        raise ValueError(f"--output {str(out)!r} is a folder")
+    counts = parse_counts(args.counts)
+    cfg = TrainingConfig(side=args.side, masks=args.masks, sigma=args.sigma, iterations=args.iterations,
+                         seed=args.seed)
+    t0 = time.perf_counter()
+    rset = optimize_rotations(counts, cfg, jobs=args.jobs, progress=not args.no_progress)
+    elapsed = time.perf_counter() - t0
+    rset.save(out)
+    stats = rset.stats
+    per_mask = [s["seconds"] for s in stats.values()]
+    print(f"wrote {out}: {len(rset.counts)} sample counts x {cfg.masks} masks of {cfg.side}x{cfg.side} in "
+          f"{elapsed:.1f} s ({sum(per_mask) / max(1, len(per_mask)):.2f} s per mask, {args.jobs} jobs)")
+    drop = [1.0 - s["energy"] / s["energy_initial"] for s in stats.values() if s["energy_initial"] > 0]
+    if drop:
+        print(f"filtered-error energy below the void-and-cluster start: {100 * min(drop):.0f}-"
+              f"{100 * max(drop):.0f} % (median {100 * sorted(drop)[len(drop) // 2]:.0f} %)")
+    log = out.with_suffix(".json")
+    from ..io import write_text
+    write_text(log, json.dumps({"seconds": elapsed, "jobs": args.jobs, "stats": stats}, indent=1))
+    return 0

@@ -1,0 +1,1 @@
+"""Package data: the shipped optimised rotation masks (``rotations.npz``, :mod:`vcsampler.optimize`)."""

@@ -1,0 +1,217 @@
+"""The swap optimiser: a permutation of values over a torus of pixels minimising filtered squared error.
+
+Setting (Heitz et al. 2019; Georgiev and Fajardo 2016 for the swap search).  An ``M x M`` torus of
+pixels holds a permutation ``a`` of the values ``0 .. M^2 - 1``.  For integrand ``f`` of a training
+family, value ``v`` has error ``T[v, f]`` (the error of the point set that value selects,
+:func:`vcsampler.optimize.integrands.error_table`), so pixel ``p`` has error ``e_f(p) = T[a(p), f]``.
+The energy is the expected squared error after the screen-space filter ``G`` (a normalised Gaussian of
+standard deviation ``sigma`` pixels, the harness's "blurred MSE"):
+
+    E(a) = sum_f || G * e_f ||^2 = sum_f sum_{p,q} K_f(p - q) e_f(p) e_f(q),     K = G^T G,
+
+with ``K`` the autocorrelation of ``G`` (a Gaussian of standard deviation ``sigma sqrt(2)``, computed
+here exactly as the convolution of two sampled, normalised Gaussians) restricted by the integrand's
+*kernel kind*:
+
+* :data:`AREA` -- the integrand is the same at every pixel (a shading dimension of neighbouring
+  pixels): the full 2D ``K``;
+* :data:`ROWS` -- the same along a pixel row only (a horizontal edge of the image, seen by the film
+  position dimension): ``K(dx, dy) [dy = 0]``, and :data:`COLUMNS` likewise along columns.
+
+Swapping the values of pixels ``p`` and ``q`` changes ``e_f`` by ``d = T[a(q), f] - T[a(p), f]`` at ``p``
+and ``-d`` at ``q``, so with ``B_f = K_f * e_f`` kept up to date
+
+    dE = sum_f 2 d (B_f(p) - B_f(q)) + 2 d^2 (K_f(0) - K_f(p - q)),
+
+``O(F)`` per proposal and ``O(F R^2)`` per accepted swap.  Proposals pair a uniform pixel with one at
+most ``radius`` pixels away; they are accepted by the Metropolis rule at a temperature decaying
+geometrically from ``tau`` times the mean ``|dE|`` of random proposals (simulated annealing) to a
+thousandth of it.  Swaps keep ``a`` a permutation: every value stays exactly once on the torus, which
+is what keeps each sample of the sampler uniform (see :mod:`vcsampler.optimize.rotations`).
+
+Deterministic: numba's generator seeded with ``seed``, sequential floating point; the same inputs
+give the same permutation in every process.
+"""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+#: kernel kinds of an integrand (see the module docstring)
+AREA, ROWS, COLUMNS = 0, 1, 2
+
+__all__ = ["AREA", "ROWS", "COLUMNS", "filter_kernel", "energy", "swap_optimize"]
+
+
+def filter_kernel(sigma: float, radius: int | None = None) -> np.ndarray:
+    """``K = G^T G`` on offsets ``|dx|, |dy| <= radius`` for the normalised Gaussian ``G`` of ``sigma`` px.
+
+    Separable: the 1D kernel is the autoconvolution of the sampled Gaussian (normalised to sum 1,
+    truncated at ``3 sigma``), so ``sum K = 1`` up to the truncation.  Default ``radius``:
+    ``ceil(3 sigma sqrt 2)``.
+    """
+    if not (sigma > 0 and np.isfinite(sigma)):
+        raise ValueError(f"sigma must be a positive number of pixels, got {sigma!r}")
+    r = int(np.ceil(3.0 * sigma * np.sqrt(2.0))) if radius is None else int(radius)
+    h = int(np.ceil(3.0 * sigma))
+    x = np.arange(-h, h + 1, dtype=np.float64)
+    g = np.exp(-0.5 * (x / sigma) ** 2)
+    g /= g.sum()
+    k1 = np.convolve(g, g)  # length 4h + 1, centred at 2h; zero beyond
+    k1 = np.pad(k1, max(0, r - 2 * h))
+    c = len(k1) // 2
+    k1 = k1[c - r:c + r + 1]
+    return np.outer(k1, k1)
+
+
+@nb.njit(cache=True)
+def _filtered(T, a, M, K, R, f0, f1):
+    """``B[p, f] = sum_q K_f(p - q) T[a(q), f]`` for every pixel and integrand."""
+    F = T.shape[1]
+    B = np.zeros((M * M, F))
+    for qy in range(M):
+        for qx in range(M):
+            row = T[a[qy * M + qx]]
+            for dy in range(-R, R + 1):
+                py = (qy + dy) % M
+                for dx in range(-R, R + 1):
+                    px = (qx + dx) % M
+                    k = K[dy + R, dx + R]
+                    p = py * M + px
+                    for f in range(f0):
+                        B[p, f] += k * row[f]
+                    if dy == 0:
+                        for f in range(f0, f1):
+                            B[p, f] += k * row[f]
+                    if dx == 0:
+                        for f in range(f1, F):
+                            B[p, f] += k * row[f]
+    return B
+
+
+@nb.njit(cache=True)
+def _energy(T, a, B):
+    e = 0.0
+    for p in range(a.shape[0]):
+        row = T[a[p]]
+        for f in range(T.shape[1]):
+            e += row[f] * B[p, f]
+    return e
+
+
+@nb.njit(cache=True)
+def _delta(T, a, B, M, K, R, f0, f1, p, q, dx, dy):
+    k0 = K[R, R]
+    inside = abs(dx) <= R and abs(dy) <= R
+    k_area = K[dy + R, dx + R] if inside else 0.0
+    k_row = K[R, dx + R] if (dy == 0 and abs(dx) <= R) else 0.0
+    k_col = K[dy + R, R] if (dx == 0 and abs(dy) <= R) else 0.0
+    rp, rq = T[a[p]], T[a[q]]
+    de = 0.0
+    for f in range(T.shape[1]):
+        kk = k_area if f < f0 else (k_row if f < f1 else k_col)
+        d = rq[f] - rp[f]
+        de += 2.0 * d * (B[p, f] - B[q, f]) + 2.0 * d * d * (k0 - kk)
+    return de
+
+
+@nb.njit(cache=True)
+def _propose(M, radius):
+    p = np.random.randint(M * M)
+    while True:
+        dy = np.random.randint(-radius, radius + 1)
+        dx = np.random.randint(-radius, radius + 1)
+        if dx != 0 or dy != 0:
+            break
+    q = ((p // M + dy) % M) * M + (p % M + dx) % M
+    return p, q, dx, dy
+
+
+@nb.njit(cache=True)
+def _anneal(T, a, B, M, K, R, f0, f1, iters, radius, tau, seed):
+    np.random.seed(seed)
+    F = T.shape[1]
+    # temperature scale: mean |dE| of random proposals
+    probe = 4096
+    s = 0.0
+    for _ in range(probe):
+        p, q, dx, dy = _propose(M, radius)
+        s += abs(_delta(T, a, B, M, K, R, f0, f1, p, q, dx, dy))
+    t0 = tau * s / probe
+    t1 = t0 * 1e-3
+    accepted = 0
+    for it in range(iters):
+        temp = t0 * (t1 / t0) ** (it / iters) if t0 > 0.0 else 0.0
+        p, q, dx, dy = _propose(M, radius)
+        de = _delta(T, a, B, M, K, R, f0, f1, p, q, dx, dy)
+        if de < 0.0 or (temp > 0.0 and np.random.random() < np.exp(-de / temp)):
+            accepted += 1
+            ap, aq = a[p], a[q]
+            rp, rq = T[ap], T[aq]
+            a[p], a[q] = aq, ap
+            for c in range(2):
+                cp = p if c == 0 else q
+                sgn = 1.0 if c == 0 else -1.0
+                cy, cx = cp // M, cp % M
+                for ddy in range(-R, R + 1):
+                    yy = (cy + ddy) % M
+                    for ddx in range(-R, R + 1):
+                        xx = (cx + ddx) % M
+                        k = sgn * K[ddy + R, ddx + R]
+                        r = yy * M + xx
+                        for f in range(f0):
+                            B[r, f] += k * (rq[f] - rp[f])
+                        if ddy == 0:
+                            for f in range(f0, f1):
+                                B[r, f] += k * (rq[f] - rp[f])
+                        if ddx == 0:
+                            for f in range(f1, F):
+                                B[r, f] += k * (rq[f] - rp[f])
+    return accepted
+
+
+def _prepare(table, kinds, assignment, side):
+    T = np.ascontiguousarray(table, dtype=np.float32)
+    kinds = np.asarray(kinds, dtype=np.int64)
+    if T.ndim != 2 or kinds.shape != (T.shape[1],):
+        raise ValueError(f"table must be (V, F) with one kernel kind per column, got {T.shape} and {kinds.shape}")
+    if np.any(np.diff(kinds) < 0) or np.any((kinds < AREA) | (kinds > COLUMNS)):
+        raise ValueError("kinds must be sorted: AREA columns first, then ROWS, then COLUMNS")
+    M = int(side)
+    a = np.array(assignment, dtype=np.int64).ravel()
+    if a.shape != (M * M,) or T.shape[0] != M * M or not np.array_equal(np.sort(a), np.arange(M * M)):
+        raise ValueError(f"assignment must be a permutation of 0..{M * M - 1} and the table must have "
+                         f"{M * M} rows (one per value), got {a.shape} values and {T.shape[0]} rows")
+    f0 = int((kinds == AREA).sum())
+    f1 = f0 + int((kinds == ROWS).sum())
+    return T, a, M, f0, f1
+
+
+def energy(table, kinds, assignment, side: int, sigma: float = 1.0) -> float:
+    """``E(a)`` of the module docstring for the permutation ``assignment`` (row-major ``side x side``)."""
+    T, a, M, f0, f1 = _prepare(table, kinds, assignment, side)
+    K = filter_kernel(sigma)
+    R = K.shape[0] // 2
+    return float(_energy(T, a, _filtered(T, a, M, K, R, f0, f1)))
+
+
+def swap_optimize(table, kinds, assignment, side: int, *, sigma: float = 1.0, iterations: int = 3_000_000,
+                  radius: int = 6, tau: float = 0.1, seed: int = 0):
+    """Anneal the permutation ``assignment`` of ``side x side`` values; returns ``(a, E_before, E_after, accepted)``.
+
+    ``table``: ``(side^2, F)`` errors of every value on every integrand, columns sorted by ``kinds``
+    (:data:`AREA`, then :data:`ROWS`, then :data:`COLUMNS`); ``radius``: the largest pixel offset of
+    a proposed swap; ``tau``: initial temperature over the mean ``|dE|`` (0: greedy descent).
+    """
+    T, a, M, f0, f1 = _prepare(table, kinds, assignment, side)
+    if not isinstance(iterations, (int, np.integer)) or iterations < 0:
+        raise ValueError(f"iterations must be an integer >= 0, got {iterations!r}")
+    if not 1 <= int(radius) < M:
+        raise ValueError(f"radius must be in [1, {M - 1}], got {radius!r}")
+    K = filter_kernel(sigma)
+    R = K.shape[0] // 2
+    B = _filtered(T, a, M, K, R, f0, f1)
+    e0 = float(_energy(T, a, B))
+    acc = int(_anneal(T, a, B, M, K, R, f0, f1, int(iterations), int(radius), float(tau), int(seed)))
+    e1 = float(_energy(T, a, _filtered(T, a, M, K, R, f0, f1)))
+    return a, e0, e1, acc

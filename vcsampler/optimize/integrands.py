@@ -1,0 +1,169 @@
+"""Test integrands of the rotation-mask optimiser, with exact integrals, and the error tables of a base set.
+
+A dimension pair of a renderer integrates functions of ``(x, y)`` in ``[0, 1)^2``.  The optimiser
+(:mod:`vcsampler.optimize.anneal`) makes the *error* of a pixel's estimate blue noise across the screen
+for a family of such functions, following Heitz et al. 2019 ("A Low-Discrepancy Sampler that
+Distributes Monte Carlo Errors as a Blue Noise in Screen Space"), who train on random Heaviside
+functions, and Belcour and Heitz 2021 ("Lessons Learned and Improvements when Building Screen-Space
+Samplers with Blue-Noise Error Distribution"), who add smooth ones.  The families here:
+
+* :func:`edges` -- Heavisides ``f = 1[nx x + ny y < c]``: a straight edge of uniform orientation through
+  a uniform point of the square (visibility boundaries, texture and geometry edges);
+* :func:`axis_steps` -- edges parallel to an axis, ``1[y < t]`` or ``1[x < t]``.  In the film position
+  pair these are the edges of the image that run along a pixel row or column: every pixel of that
+  row sees the *same* sub-pixel integrand, so the optimiser scores them with a 1D filter along the
+  row (:data:`~vcsampler.optimize.anneal.ROWS`) instead of the 2D one;
+* :func:`bumps` -- smooth separable Gaussians ``exp(-(x-mx)^2 / 2 sx^2 - (y-my)^2 / 2 sy^2)``, not
+  periodic on the torus (shading, light fall-off), exact integrals through ``erf``.
+
+:func:`error_table` evaluates, for a stack of ``V`` point sets (one per value of a rotation mask), the
+error ``(1/n) sum_k f(p_k) - integral(f)`` of every integrand: the ``(V, F)`` table whose rows the
+optimiser permutes.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from .anneal import AREA, COLUMNS, ROWS
+
+__all__ = ["Family", "edges", "axis_steps", "bumps", "error_table", "halfplane_areas"]
+
+
+@dataclass(frozen=True)
+class Family:
+    """A batch of test integrands of one kind.
+
+    ``kind``: ``"edge"`` (``params`` rows ``(nx, ny, c)``: ``f = 1[nx x + ny y < c]``) or ``"bump"``
+    (rows ``(mx, my, sx, sy)``); ``integrals``: exact integrals over the unit square; ``kernel``: how
+    the optimiser filters their error images (:data:`AREA`, :data:`ROWS`, :data:`COLUMNS`);
+    ``weight``: factor on their errors in the energy.
+    """
+
+    kind: str
+    params: np.ndarray
+    integrals: np.ndarray
+    kernel: int = AREA
+    weight: float = 1.0
+
+    def __len__(self) -> int:
+        return len(self.params)
+
+
+@nb.njit(cache=True)
+def _halfplane_area(nx, ny, c):
+    """Area of ``{(x, y) in [0, 1]^2 : nx x + ny y < c}``: the unit square clipped by the half-plane."""
+    px = np.array([0.0, 1.0, 1.0, 0.0])
+    py = np.array([0.0, 0.0, 1.0, 1.0])
+    ox = np.empty(8)
+    oy = np.empty(8)
+    m = 0
+    for k in range(4):
+        ax, ay, bx, by = px[k], py[k], px[(k + 1) % 4], py[(k + 1) % 4]
+        fa, fb = nx * ax + ny * ay - c, nx * bx + ny * by - c
+        if fa < 0:
+            ox[m], oy[m] = ax, ay
+            m += 1
+        if (fa < 0) != (fb < 0):
+            t = fa / (fa - fb)
+            ox[m], oy[m] = ax + t * (bx - ax), ay + t * (by - ay)
+            m += 1
+    s = 0.0
+    for k in range(m):
+        s += ox[k] * oy[(k + 1) % m] - ox[(k + 1) % m] * oy[k]
+    return abs(s) / 2.0
+
+
+@nb.njit(cache=True)
+def _halfplane_areas(params):
+    out = np.empty(params.shape[0])
+    for i in range(params.shape[0]):
+        out[i] = _halfplane_area(params[i, 0], params[i, 1], params[i, 2])
+    return out
+
+
+def halfplane_areas(params) -> np.ndarray:
+    """Exact integrals of the edges ``1[nx x + ny y < c]`` (rows ``(nx, ny, c)``) over the unit square."""
+    return _halfplane_areas(np.ascontiguousarray(params, dtype=np.float64))
+
+
+def edges(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
+    """``count`` random edges: uniform normal angle, the line through a uniform point of the square."""
+    theta = rng.uniform(0.0, 2.0 * np.pi, count)
+    normal = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    c = (normal * rng.uniform(0.0, 1.0, (count, 2))).sum(axis=1)
+    params = np.concatenate([normal, c[:, None]], axis=1)
+    return Family("edge", params, halfplane_areas(params), AREA, weight)
+
+
+def axis_steps(count: int, axis: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
+    """``count`` steps ``1[y < t]`` (``axis=1``: a horizontal image edge, scored along pixel rows) or
+    ``1[x < t]`` (``axis=0``: vertical, along columns), ``t`` uniform."""
+    t = rng.uniform(0.0, 1.0, count)
+    params = np.zeros((count, 3))
+    params[:, axis] = 1.0
+    params[:, 2] = t
+    return Family("edge", params, t.copy(), ROWS if axis == 1 else COLUMNS, weight)
+
+
+def _gauss_1d_integral(m, s):
+    """``int_0^1 exp(-(x - m)^2 / (2 s^2)) dx``."""
+    r = s * math.sqrt(math.pi / 2.0)
+    return r * (math.erf((1.0 - m) / (s * math.sqrt(2.0))) + math.erf(m / (s * math.sqrt(2.0))))
+
+
+def bumps(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
+    """``count`` smooth separable Gaussian bumps: centre uniform in the square, widths in [0.15, 0.6]."""
+    m = rng.uniform(0.0, 1.0, (count, 2))
+    s = rng.uniform(0.15, 0.6, (count, 2))
+    params = np.concatenate([m, s], axis=1)
+    integ = np.array([_gauss_1d_integral(a, c) * _gauss_1d_integral(b, d) for a, b, c, d in params])
+    return Family("bump", params, integ, AREA, weight)
+
+
+@nb.njit(parallel=True, cache=True)
+def _edge_table(points, params, integrals, weight):
+    V, n = points.shape[0], points.shape[1]
+    F = params.shape[0]
+    out = np.empty((V, F), dtype=np.float32)
+    for v in nb.prange(V):
+        for f in range(F):
+            nx, ny, c = params[f, 0], params[f, 1], params[f, 2]
+            s = 0
+            for k in range(n):
+                if nx * points[v, k, 0] + ny * points[v, k, 1] < c:
+                    s += 1
+            out[v, f] = weight * (s / n - integrals[f])
+    return out
+
+
+@nb.njit(parallel=True, cache=True)
+def _bump_table(points, params, integrals, weight):
+    V, n = points.shape[0], points.shape[1]
+    F = params.shape[0]
+    out = np.empty((V, F), dtype=np.float32)
+    for v in nb.prange(V):
+        for f in range(F):
+            mx, my, sx, sy = params[f, 0], params[f, 1], params[f, 2], params[f, 3]
+            s = 0.0
+            for k in range(n):
+                dx = (points[v, k, 0] - mx) / sx
+                dy = (points[v, k, 1] - my) / sy
+                s += math.exp(-0.5 * (dx * dx + dy * dy))
+            out[v, f] = weight * (s / n - integrals[f])
+    return out
+
+
+def error_table(points, family: Family) -> np.ndarray:
+    """``(V, F)`` float32: the weighted error of each of ``V`` point sets (``points``: ``(V, n, 2)`` in
+    ``[0, 1)^2``) on each integrand of ``family``."""
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    if pts.ndim != 3 or pts.shape[2] != 2:
+        raise ValueError(f"points must be (V, n, 2), got shape {pts.shape}")
+    params = np.ascontiguousarray(family.params, dtype=np.float64)
+    integ = np.ascontiguousarray(family.integrals, dtype=np.float64)
+    kernel = _edge_table if family.kind == "edge" else _bump_table
+    return kernel(pts, params, integ, float(family.weight))

@@ -1,0 +1,341 @@
+"""Optimised rotation masks: per-pixel lattice shifts whose integration error is blue noise in screen space.
+
+What a mask is
+--------------
+The ``vcsampler`` plugin gives pixel ``p`` of a 2D dimension the rank-1 lattice ``L_n`` of ``n`` points
+(:mod:`vcsampler.points.lattice`), Cranley-Patterson-rotated by a shift inside one lattice cell,
+
+    s(p) = (u1(p) B1 + u2(p) B2) / n,      (u1, u2) in [0, 1)^2,
+
+with ``B1, B2`` the lattice's reduced basis.  A rotation mask of side ``M`` is a permutation ``a`` of the
+``M^2`` cells of the grid ``{((i + 1/2) / M, (j + 1/2) / M)}`` of ``(u1, u2)`` values over an ``M x M``
+torus of pixels (value ``v`` is cell ``(i, j) = (v // M, v mod M)``).  The sampler reads it tiled over
+the screen under a random toroidal offset and adds a uniform jitter inside the value's grid cell.
+
+Why every sample stays exactly uniform (unbiasedness)
+-----------------------------------------------------
+Let the offset ``o`` be uniform on the ``M^2`` positions and the jitter ``xi`` uniform on ``[0, 1)^2``,
+independent.  For a fixed pixel ``p`` the value ``a(p + o)`` is then uniform on ``0 .. M^2 - 1`` because
+``a`` is a *permutation* (every value sits on exactly one position), so ``(u1, u2) = ((i, j) + xi) / M``
+is uniform on ``[0, 1)^2``, and ``s(p)`` uniform on the lattice's fundamental cell (the parallelogram
+spanned by ``B1 / n, B2 / n``, area ``1 / n``; the map ``u -> s`` is linear with constant Jacobian).
+Sample ``j`` of the pixel is the lattice point of a stratum index that is uniform on ``0 .. n-1`` and
+independent of ``s`` (a cyclic offset hashed from the dimension and pixel), plus ``s``: the ``n``
+translates of the cell tile the torus, so the sample is uniform on ``[0, 1)^2`` and every estimate is
+unbiased, whatever the permutation.  The optimiser only ever *swaps* values (:mod:`.anneal`), so
+every mask it produces is a permutation; :meth:`RotationMasks.check` verifies it on every load.
+
+What the optimisation does
+--------------------------
+Because the pixel's point set depends only on its value, the error of any integrand ``f`` is a table
+``T[v, f]`` over the values (:func:`vcsampler.optimize.integrands.error_table`).  The masks are
+optimised, starting from the void-and-cluster rank mask (the paper's stochastic dither array: the
+initial assignment is its ranks, see :func:`initial_assignment`), for the expected squared error
+after a Gaussian screen-space filter of ``sigma`` pixels over a training family (Heitz et al. 2019;
+the filter-adapted loss of Donnelly et al. 2024, "FAST"): random edges and smooth bumps in every
+mask; in mask 0, read by the film-position dimension, also the horizontal and vertical image edges,
+which every pixel of a row (column) sees alike and which are scored along the row (column).  Masks
+``1 .. K-1`` serve the other 2D dimensions (lens, time, the BSDF and emitter pairs of each bounce),
+each trained on its own draw of integrands.  Sample counts are optimised separately: the lattice,
+its cell and hence the error table depend on ``n``.
+"""
+from __future__ import annotations
+
+import json
+import time
+import zipfile
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from functools import lru_cache
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from ..io import atomic_write
+from ..points.lattice import korobov_generator, reduced_basis
+from ..validation import check_seed
+from . import anneal, integrands
+
+__all__ = ["TrainingConfig", "RotationMasks", "RotationSet", "DEFAULT_COUNTS", "lattice_sets",
+           "initial_assignment", "optimize_count", "optimize_rotations", "default_rotations",
+           "load_rotations", "RotationFileError"]
+
+FORMAT_VERSION = 1
+#: sample counts of the shipped set: every count up to 64 (any count works with the lattice) and the
+#: powers of two up to 256
+DEFAULT_COUNTS = tuple(range(1, 65)) + (128, 256)
+MAX_COUNT = 4096
+DATA_FILE = "rotations.npz"
+
+
+class RotationFileError(ValueError):
+    """A rotation-mask file that is truncated, foreign, of another version, or holds a non-permutation."""
+
+
+@dataclass(frozen=True)
+class TrainingConfig:
+    """How a set of rotation masks is optimised (the defaults made the shipped set)."""
+
+    side: int = 64                #: mask side M (a power of two): M^2 values per mask
+    masks: int = 4                #: masks per sample count: 0 = film position, 1.. = other 2D dimensions
+    sigma: float = 1.0            #: screen-space Gaussian of the energy, pixels
+    iterations: int = 2_000_000   #: proposed swaps per mask
+    edges: int = 160              #: random edges per mask
+    bumps: int = 48               #: smooth bumps per mask
+    bump_weight: float = 3.0      #: weight of the bumps' errors
+    axis_steps: int = 48          #: horizontal and (as many) vertical image edges, mask 0 only
+    axis_weight: float = 2.0      #: weight of their errors
+    tau: float = 0.1              #: initial annealing temperature / mean |dE|
+    radius: int = 6               #: largest offset of a proposed swap, pixels
+    seed: int = 0                 #: seeds the integrands, the initial void-and-cluster masks, the search
+
+    def __post_init__(self):
+        side = self.side
+        if isinstance(side, bool) or not isinstance(side, int) or side < 8 or side > 256 or side & (side - 1):
+            raise ValueError(f"side must be a power of two in [8, 256], got {side!r}")
+        for name, lo in (("masks", 1), ("iterations", 0), ("edges", 0), ("bumps", 0), ("axis_steps", 0),
+                         ("radius", 1)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
+        if self.radius >= side:
+            raise ValueError(f"radius must be below side ({side}), got {self.radius}")
+        for name in ("sigma", "bump_weight", "axis_weight", "tau"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0 \
+                    or (name == "sigma" and v == 0):
+                raise ValueError(f"{name} must be a finite number {'> 0' if name == 'sigma' else '>= 0'}, "
+                                 f"got {v!r}")
+        if self.edges + self.bumps == 0:
+            raise ValueError("edges + bumps must be at least 1 (the masks need integrands to train on)")
+        check_seed(self.seed)
+
+
+def _check_count(n) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_COUNT:
+        raise ValueError(f"sample count must be an integer in [1, {MAX_COUNT}], got {n!r}")
+    return int(n)
+
+
+@dataclass(frozen=True)
+class RotationMasks:
+    """The optimised masks of one sample count ``count``: ``values[k]`` is mask ``k`` (``side x side``)."""
+
+    count: int
+    generator: int
+    values: np.ndarray = field(repr=False)
+
+    @property
+    def side(self) -> int:
+        return int(self.values.shape[1])
+
+    @property
+    def masks(self) -> int:
+        return int(self.values.shape[0])
+
+    def check(self) -> RotationMasks:
+        """Raise :class:`RotationFileError` unless every mask is a permutation of ``0 .. side^2 - 1``."""
+        v = np.asarray(self.values)
+        if v.ndim != 3 or v.shape[1] != v.shape[2] or v.shape[0] < 1:
+            raise RotationFileError(f"rotation masks for {self.count} spp: expected (K, M, M), got {v.shape}")
+        m2 = v.shape[1] * v.shape[2]
+        for k in range(v.shape[0]):
+            if not np.array_equal(np.sort(v[k].ravel()), np.arange(m2)):
+                raise RotationFileError(f"rotation mask {k} for {self.count} spp is not a permutation of "
+                                        f"0..{m2 - 1}: a sample would not be uniform")
+        if self.count > 1 and korobov_generator(self.count) != self.generator:
+            raise RotationFileError(f"rotation masks for {self.count} spp were made for lattice generator "
+                                    f"{self.generator}, this version uses {korobov_generator(self.count)}")
+        return self
+
+    def cells(self, k: int) -> np.ndarray:
+        """``(side, side, 2)`` integer cell ``(i, j)`` of the value at every pixel of mask ``k``."""
+        v = np.asarray(self.values[k], dtype=np.int64)
+        return np.stack([v // self.side, v % self.side], axis=-1)
+
+
+def lattice_sets(n: int, side: int, jitter=None) -> np.ndarray:
+    """``(side^2, n, 2)``: the point set of every value of a side-``side`` mask for ``n`` samples.
+
+    Value ``v`` -> cell ``(i, j)`` -> ``u = ((i, j) + jitter) / side`` (``jitter`` default: the cell
+    centre, 1/2) -> the rank-1 lattice shifted by ``(u1 B1 + u2 B2) / n`` (``n = 1``: the point ``u``).
+    """
+    n = _check_count(n)
+    v = np.arange(side * side)
+    u = (np.stack([v // side, v % side], axis=1) + (0.5 if jitter is None else jitter)) / side
+    if n == 1:
+        return u[:, None, :] % 1.0
+    g = korobov_generator(n)
+    k = np.arange(n)
+    pts = np.stack([k / n, (k * g % n) / n], axis=1)
+    b1, b2 = reduced_basis(n, g)
+    basis = np.array([b1, b2], dtype=np.float64) / n
+    return (pts[None, :, :] + (u @ basis)[:, None, :]) % 1.0
+
+
+def initial_assignment(side: int, seed: int = 0) -> np.ndarray:
+    """The starting permutation: two void-and-cluster rank masks (the paper's array) quantised into one.
+
+    ``u1`` is the rank of mask ``seed`` at the pixel, quantised to ``side`` levels (value row
+    ``i = rank // side``), and ``j`` orders the ``side`` pixels of each level by the rank of the same
+    mask rolled by ``(side/2 - 3, side/2 + 5)`` -- the two toroidally shifted copies of one scalar mask
+    the plugin used before these masks existed, made into a permutation of the value grid.
+    """
+    from ..masks import cached_mask  # the mask cache (numba) only when optimising
+    r = np.asarray(cached_mask(side, 1.5, check_seed(seed)).ranks, dtype=np.int64)
+    r2 = np.roll(r, (side // 2 - 3, side // 2 + 5), axis=(0, 1))
+    order = np.lexsort((r2.ravel(), r.ravel() // side))  # pixels sorted by (level of r, r2)
+    a = np.empty(side * side, dtype=np.int64)
+    a[order] = np.arange(side * side)
+    return a
+
+
+def _families(n: int, k: int, cfg: TrainingConfig) -> list:
+    rng = np.random.default_rng([cfg.seed, n, k, 0x5EED])
+    fams = [integrands.edges(cfg.edges, rng), integrands.bumps(cfg.bumps, rng, cfg.bump_weight)]
+    if k == 0 and cfg.axis_steps:
+        fams += [integrands.axis_steps(cfg.axis_steps, 1, rng, cfg.axis_weight),
+                 integrands.axis_steps(cfg.axis_steps, 0, rng, cfg.axis_weight)]
+    return [f for f in fams if len(f)]
+
+
+def _optimize_mask(n: int, k: int, cfg: TrainingConfig, sets=None):
+    sets = lattice_sets(n, cfg.side) if sets is None else sets
+    fams = _families(n, k, cfg)
+    table = np.concatenate([integrands.error_table(sets, f) for f in fams], axis=1)
+    kinds = np.concatenate([np.full(len(f), f.kernel) for f in fams])
+    a0 = initial_assignment(cfg.side, cfg.seed + k)
+    a, e0, e1, acc = anneal.swap_optimize(table, kinds, a0, cfg.side, sigma=cfg.sigma, iterations=cfg.iterations,
+                                          radius=cfg.radius, tau=cfg.tau, seed=cfg.seed * 7919 + n * 31 + k)
+    return a.reshape(cfg.side, cfg.side), {"energy_initial": e0, "energy": e1, "accepted": acc}
+
+
+def optimize_count(n: int, config: TrainingConfig | None = None) -> tuple[RotationMasks, list]:
+    """Optimise the ``config.masks`` masks of sample count ``n``; returns the masks and per-mask stats."""
+    n = _check_count(n)
+    cfg = config or TrainingConfig()
+    sets = lattice_sets(n, cfg.side)
+    masks, stats = [], []
+    for k in range(cfg.masks):
+        a, st = _optimize_mask(n, k, cfg, sets)
+        masks.append(a)
+        stats.append(st)
+    dtype = np.uint16 if cfg.side <= 256 else np.uint32
+    return RotationMasks(n, korobov_generator(n) if n > 1 else 1, np.stack(masks).astype(dtype)).check(), stats
+
+
+def _worker(n, k, cfg_dict):
+    import numba
+    numba.set_num_threads(1)
+    t = time.perf_counter()
+    a, st = _optimize_mask(n, k, TrainingConfig(**cfg_dict))
+    st["seconds"] = time.perf_counter() - t
+    return n, k, a, st
+
+
+@dataclass(frozen=True)
+class RotationSet:
+    """Optimised masks for several sample counts, and the configuration that made them."""
+
+    config: TrainingConfig
+    by_count: dict = field(repr=False)
+    stats: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def counts(self) -> tuple:
+        return tuple(sorted(self.by_count))
+
+    def get(self, n: int) -> RotationMasks | None:
+        """The masks of sample count ``n``, or ``None`` when the set has none for it."""
+        return self.by_count.get(int(n))
+
+    def save(self, path) -> Path:
+        """Write the set as ``.npz`` (atomically): one ``(K, M, M)`` array per count, the configuration as JSON."""
+        arrays = {"format": np.array(FORMAT_VERSION), "config": np.array(json.dumps(asdict(self.config))),
+                  "counts": np.array(self.counts, dtype=np.int64)}
+        for n, m in self.by_count.items():
+            arrays[f"masks_{n}"] = np.asarray(m.values)
+            arrays[f"generator_{n}"] = np.array(m.generator)
+
+        def write(tmp):
+            with open(tmp, "wb") as f:
+                np.savez_compressed(f, **arrays)
+        return atomic_write(path, write)
+
+
+def _parse(source, label: str) -> RotationSet:
+    try:
+        with np.load(source, allow_pickle=False) as z:
+            if "format" not in z.files or int(z["format"]) != FORMAT_VERSION:
+                raise RotationFileError(f"{label}: not a rotation-mask file of format {FORMAT_VERSION} "
+                                        f"(write one with `vcsampler optimize`)")
+            cfg = TrainingConfig(**json.loads(str(z["config"])))
+            by = {int(n): RotationMasks(int(n), int(z[f"generator_{n}"]), np.array(z[f"masks_{n}"])).check()
+                  for n in z["counts"].tolist()}
+    except RotationFileError:
+        raise
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+        raise RotationFileError(f"{label}: cannot read a rotation-mask file ({exc})") from None
+    return RotationSet(cfg, by)
+
+
+def load_rotations(path) -> RotationSet:
+    """Read a file written by :meth:`RotationSet.save`; :class:`RotationFileError` if it is not one."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"rotation-mask file {str(path)!r} does not exist")
+    return _parse(path, str(path))
+
+
+def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = None, *, jobs: int = 1,
+                       progress: bool = False) -> RotationSet:
+    """Optimise the masks of every sample count in ``counts`` (``jobs`` worker processes).
+
+    Each (count, mask) is an independent task with its own seeds, so the result does not depend on
+    ``jobs`` or on the order the tasks finish in.
+    """
+    cfg = config or TrainingConfig()
+    counts = sorted({_check_count(n) for n in counts})
+    if not counts:
+        raise ValueError("counts must name at least one sample count")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
+    tasks = [(n, k) for n in counts for k in range(cfg.masks)]
+    # large counts first: their tables cost most, so the pool stays busy to the end
+    tasks.sort(key=lambda t: -t[0])
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(tasks), desc="rotation masks", unit="mask")
+    out, stats = {}, {}
+    try:
+        if jobs == 1:
+            results = (_worker(n, k, asdict(cfg)) for n, k in tasks)
+            for n, k, a, st in results:
+                out[(n, k)], stats[(n, k)] = a, st
+                bar and bar.update()
+        else:
+            with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+                futs = [pool.submit(_worker, n, k, asdict(cfg)) for n, k in tasks]
+                for fut in futs:
+                    n, k, a, st = fut.result()
+                    out[(n, k)], stats[(n, k)] = a, st
+                    bar and bar.update()
+    finally:
+        if bar is not None:
+            bar.close()
+    dtype = np.uint16 if cfg.side <= 256 else np.uint32
+    by = {n: RotationMasks(n, korobov_generator(n) if n > 1 else 1,
+                           np.stack([out[(n, k)] for k in range(cfg.masks)]).astype(dtype)).check()
+          for n in counts}
+    return RotationSet(cfg, by, {f"{n}/{k}": st for (n, k), st in stats.items()})
+
+
+@lru_cache(maxsize=1)
+def default_rotations() -> RotationSet:
+    """The shipped set (package data ``vcsampler/data/rotations.npz``, made by ``vcsampler optimize``)."""
+    import io
+    from importlib.resources import files
+    data = files("vcsampler.data").joinpath(DATA_FILE).read_bytes()
+    return _parse(io.BytesIO(data), f"vcsampler/data/{DATA_FILE}")
