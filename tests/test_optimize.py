@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from vcsampler.optimize import anneal, integrands, rotations
+from vcsampler.optimize import anneal, bases, integrands, rotations
 from vcsampler.optimize.rotations import (
     RotationFileError,
     RotationMasks,
@@ -152,13 +152,13 @@ def test_initial_assignment_is_a_permutation_from_the_rank_mask():
 
 
 def test_optimized_masks_make_held_out_errors_bluer():
-    """A mask of 4 spp (32^2, 150k swaps) against its void-and-cluster start, on 96 edges and 32
+    """The film mask of 4 spp (32^2, 150k swaps) against its void-and-cluster start, on 96 edges and 32
     bumps it was not trained on: the blurred squared error drops by more than a quarter while the
     plain error (a permutation's mean of the same table) is unchanged."""
     cfg = TrainingConfig(side=32, masks=1, iterations=150_000)
     masks, stats = optimize_count(4, cfg)
     rng = np.random.default_rng(1234)
-    sets = lattice_sets(4, 32)
+    sets = rotations.value_sets(masks.base(0), 32)  # mask 0: the film dimension's (Latin) set at 4 spp
     for fam in (integrands.edges(96, rng), integrands.bumps(32, rng)):
         t = integrands.error_table(sets, fam)
         kinds = np.full(len(fam), anneal.AREA)
@@ -183,8 +183,11 @@ def test_rotation_set_file_roundtrip_and_errors(tmp_path):
     # a non-permutation, a foreign file, a truncated file
     bad = rset.get(3).values.copy()
     bad[0, 0, 0] = bad[0, 0, 1]
+    m3 = rset.get(3)
     with pytest.raises(RotationFileError, match="not a permutation"):
-        RotationMasks(3, rset.get(3).generator, bad).check()
+        RotationMasks(3, bad, m3.film, m3.shading).check()
+    with pytest.raises(RotationFileError, match="base set"):
+        RotationMasks(3, m3.values, bases.lattice_base(4), m3.shading).check()
     np.savez(tmp_path / "foreign.npz", x=np.zeros(3))
     with pytest.raises(RotationFileError, match="not a rotation-mask file"):
         load_rotations(tmp_path / "foreign.npz")
@@ -209,6 +212,28 @@ def test_shipped_set():
     assert set(range(1, 65)) | {128, 256} == set(rset.counts)
     m = rset.get(16)
     assert m.values.shape == (4, 64, 64) and m.side == 64 and m.masks == 4
+
+
+def test_base_sets():
+    """Lattices everywhere but the film dimension at the degenerate counts 4 and 6 (Latin sets); the
+    fixed-point points are exact and every base set has perfectly stratified projections."""
+    for n in (1, 2, 3, 4, 5, 6, 8, 13, 16):
+        film, shading = bases.base_sets(n)
+        assert shading.basis is not None or n == 1
+        assert (film.basis is None) == (n in (1, 4, 6))
+        for b in (film, shading):
+            fx = b.fixed_points()
+            assert np.array_equal(fx.astype(np.float64) / 2 ** 32, np.floor(b.points * 2 ** 32) / 2 ** 32)
+            for c in (0, 1):
+                assert len(np.unique(np.floor(b.points[:, c] * n))) == n
+    assert bases.base_sets(4)[0].name == "latin 0,2,3,1"
+    with pytest.raises(ValueError, match="permutation"):
+        bases.latin_base(4, (0, 1, 1, 2))
+    # a Latin set's values rotate it over the whole torus, a lattice's over its cell
+    u = np.array([[0.25, 0.5]])
+    assert np.allclose(bases.latin_base(4, (0, 2, 3, 1)).shifts(u), u)
+    lat = bases.lattice_base(8)
+    assert np.allclose(lat.shifts(u), u @ (np.array(lat.basis) / 8))
 
 
 # ---- the plugin's fixed-point lookup ------------------------------------------------------------------

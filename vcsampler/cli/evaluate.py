@@ -31,7 +31,8 @@ def _int_list(text: str) -> list[int]:
 def add_arguments(p) -> None:
     add_output(p, "output folder of the report (required)", metavar="DIR", deprecated=("--out",))
     p.add_argument("--scenes", default=None,
-                   help="comma-separated built-in scenes (default: all four, unless --scene is given)")
+                   help="comma-separated built-in scenes (default: all seven -- cornell, envmap, dof_motion, "
+                        "soft_shadow, textured_light, bokeh, room -- unless --scene is given)")
     p.add_argument("--scene", action="append", default=None, metavar="FILE.xml",
                    help="a Mitsuba 3 scene file to benchmark, any integrator (repeatable; a built-in scene name "
                         "works too); relative paths in it resolve against its folder")

@@ -17,7 +17,7 @@ from ..samplers.spec import sampler_dict as spec_sampler_dict
 
 PEERS = tuple(PLUGINS)
 #: the ``vcsampler`` option sets evaluated beside its defaults (the other base-set pattern)
-VCSAMPLER_OPTIONS = ("vcsampler:pattern=net",)
+VCSAMPLER_OPTIONS = ("vcsampler:rotations=mask", "vcsampler:pattern=net")
 #: the sampler of the references.  Not ``ldsampler``: on ``dof_motion`` (64 px) it stops converging
 #: (half the MSE between two seeds: 1.2e-4 at 256 spp, 7.4e-5 at 1024; ``multijitter``: 7.9e-6 at
 #: 1024), while ``multijitter`` matches or beats it at 1024 spp on the other three scenes.
@@ -64,8 +64,9 @@ def available_plugins() -> set[str]:
 def code_tag(spec: str) -> str:
     """A short tag of the code that renders entry ``spec``, part of the render cache key, so that a
     changed plugin never reuses stale renders: ``mi<version>`` for Mitsuba's samplers, plus a hash
-    of the sources of the sampler plugins, the mask generator and the point sets they use for the
-    project's plugins."""
+    of the sources of the sampler plugins, the mask generator, the point sets and the rotation masks
+    they use (code and the shipped data) for the project's plugins, and of the content of any file an
+    option names (``rotation_masks=FILE``, ``mask=FILE``)."""
     import hashlib
 
     import mitsuba as mi
@@ -74,8 +75,10 @@ def code_tag(spec: str) -> str:
         return tag
     pkg = Path(__file__).resolve().parents[1]
     files = (sorted((pkg / "samplers").glob("*.py")) + sorted((pkg / "masks").glob("*.py"))
+             + sorted((pkg / "optimize").glob("*.py")) + sorted((pkg / "data").glob("*.npz"))
              + [pkg / "points" / "bestcandidate.py", pkg / "points" / "bestcandidate_kernel.py",
-                pkg / "points" / "sobol.py"])
+                pkg / "points" / "sobol.py", pkg / "points" / "lattice.py"])
+    files += [Path(v) for v in parse_entry(spec)[1].values() if isinstance(v, str) and Path(v).is_file()]
     h = hashlib.sha1()
     for f in files:
         h.update(f.name.encode())

@@ -53,15 +53,15 @@ from pathlib import Path
 import numpy as np
 
 from ..io import atomic_write
-from ..points.lattice import korobov_generator, reduced_basis
 from ..validation import check_seed
 from . import anneal, integrands
+from .bases import BaseSet, base_sets
 
-__all__ = ["TrainingConfig", "RotationMasks", "RotationSet", "DEFAULT_COUNTS", "lattice_sets",
+__all__ = ["TrainingConfig", "RotationMasks", "RotationSet", "DEFAULT_COUNTS", "value_sets", "lattice_sets",
            "initial_assignment", "optimize_count", "optimize_rotations", "default_rotations",
            "load_rotations", "RotationFileError"]
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 #: sample counts of the shipped set: every count up to 64 (any count works with the lattice) and the
 #: powers of two up to 256
 DEFAULT_COUNTS = tuple(range(1, 65)) + (128, 256)
@@ -89,6 +89,7 @@ class TrainingConfig:
     tau: float = 0.1              #: initial annealing temperature / mean |dE|
     radius: int = 6               #: largest offset of a proposed swap, pixels
     seed: int = 0                 #: seeds the integrands, the initial void-and-cluster masks, the search
+    film_latin: bool = True       #: Latin base sets for the film dimension where lattices are degenerate
 
     def __post_init__(self):
         side = self.side
@@ -107,6 +108,8 @@ class TrainingConfig:
                     or (name == "sigma" and v == 0):
                 raise ValueError(f"{name} must be a finite number {'> 0' if name == 'sigma' else '>= 0'}, "
                                  f"got {v!r}")
+        if not isinstance(self.film_latin, bool):
+            raise ValueError(f"film_latin must be True or False, got {self.film_latin!r}")
         if self.edges + self.bumps == 0:
             raise ValueError("edges + bumps must be at least 1 (the masks need integrands to train on)")
         check_seed(self.seed)
@@ -120,11 +123,13 @@ def _check_count(n) -> int:
 
 @dataclass(frozen=True)
 class RotationMasks:
-    """The optimised masks of one sample count ``count``: ``values[k]`` is mask ``k`` (``side x side``)."""
+    """The optimised masks of one sample count ``count``: ``values[k]`` is mask ``k`` (``side x side``);
+    mask 0 moves the ``film`` base set, the others the ``shading`` one (:mod:`vcsampler.optimize.bases`)."""
 
     count: int
-    generator: int
     values: np.ndarray = field(repr=False)
+    film: BaseSet = field(repr=False, default=None)
+    shading: BaseSet = field(repr=False, default=None)
 
     @property
     def side(self) -> int:
@@ -134,8 +139,13 @@ class RotationMasks:
     def masks(self) -> int:
         return int(self.values.shape[0])
 
+    def base(self, k: int) -> BaseSet:
+        """The base set mask ``k`` moves."""
+        return self.film if k == 0 else self.shading
+
     def check(self) -> RotationMasks:
-        """Raise :class:`RotationFileError` unless every mask is a permutation of ``0 .. side^2 - 1``."""
+        """Raise :class:`RotationFileError` unless every mask is a permutation of ``0 .. side^2 - 1`` and
+        both base sets have ``count`` points in ``[0, 1)^2``."""
         v = np.asarray(self.values)
         if v.ndim != 3 or v.shape[1] != v.shape[2] or v.shape[0] < 1:
             raise RotationFileError(f"rotation masks for {self.count} spp: expected (K, M, M), got {v.shape}")
@@ -144,9 +154,11 @@ class RotationMasks:
             if not np.array_equal(np.sort(v[k].ravel()), np.arange(m2)):
                 raise RotationFileError(f"rotation mask {k} for {self.count} spp is not a permutation of "
                                         f"0..{m2 - 1}: a sample would not be uniform")
-        if self.count > 1 and korobov_generator(self.count) != self.generator:
-            raise RotationFileError(f"rotation masks for {self.count} spp were made for lattice generator "
-                                    f"{self.generator}, this version uses {korobov_generator(self.count)}")
+        for b in (self.film, self.shading):
+            pts = np.asarray(b.points) if b is not None else None
+            if pts is None or pts.shape != (self.count, 2) or not np.all((pts >= 0) & (pts < 1)):
+                raise RotationFileError(f"rotation masks for {self.count} spp: a base set is not "
+                                        f"{self.count} points in [0, 1)^2")
         return self
 
     def cells(self, k: int) -> np.ndarray:
@@ -155,23 +167,20 @@ class RotationMasks:
         return np.stack([v // self.side, v % self.side], axis=-1)
 
 
-def lattice_sets(n: int, side: int, jitter=None) -> np.ndarray:
-    """``(side^2, n, 2)``: the point set of every value of a side-``side`` mask for ``n`` samples.
+def value_sets(base: BaseSet, side: int, jitter=None) -> np.ndarray:
+    """``(side^2, n, 2)``: the point set of every value of a side-``side`` mask moving ``base``.
 
-    Value ``v`` -> cell ``(i, j)`` -> ``u = ((i, j) + jitter) / side`` (``jitter`` default: the cell
-    centre, 1/2) -> the rank-1 lattice shifted by ``(u1 B1 + u2 B2) / n`` (``n = 1``: the point ``u``).
+    Value ``v`` -> cell ``(i, j) = (v // side, v mod side)`` -> ``u = ((i, j) + jitter) / side``
+    (``jitter`` default: the cell centre, 1/2) -> ``base`` shifted by ``u`` (:meth:`BaseSet.sets`).
     """
-    n = _check_count(n)
     v = np.arange(side * side)
     u = (np.stack([v // side, v % side], axis=1) + (0.5 if jitter is None else jitter)) / side
-    if n == 1:
-        return u[:, None, :] % 1.0
-    g = korobov_generator(n)
-    k = np.arange(n)
-    pts = np.stack([k / n, (k * g % n) / n], axis=1)
-    b1, b2 = reduced_basis(n, g)
-    basis = np.array([b1, b2], dtype=np.float64) / n
-    return (pts[None, :, :] + (u @ basis)[:, None, :]) % 1.0
+    return base.sets(u)
+
+
+def lattice_sets(n: int, side: int, jitter=None) -> np.ndarray:
+    """:func:`value_sets` of the shading base set of ``n`` samples (the rank-1 lattice)."""
+    return value_sets(base_sets(_check_count(n))[1], side, jitter)
 
 
 def initial_assignment(side: int, seed: int = 0) -> np.ndarray:
@@ -200,8 +209,8 @@ def _families(n: int, k: int, cfg: TrainingConfig) -> list:
     return [f for f in fams if len(f)]
 
 
-def _optimize_mask(n: int, k: int, cfg: TrainingConfig, sets=None):
-    sets = lattice_sets(n, cfg.side) if sets is None else sets
+def _optimize_mask(n: int, k: int, cfg: TrainingConfig):
+    sets = value_sets(base_sets(n, cfg.film_latin)[0 if k == 0 else 1], cfg.side)
     fams = _families(n, k, cfg)
     table = np.concatenate([integrands.error_table(sets, f) for f in fams], axis=1)
     kinds = np.concatenate([np.full(len(f), f.kernel) for f in fams])
@@ -215,14 +224,17 @@ def optimize_count(n: int, config: TrainingConfig | None = None) -> tuple[Rotati
     """Optimise the ``config.masks`` masks of sample count ``n``; returns the masks and per-mask stats."""
     n = _check_count(n)
     cfg = config or TrainingConfig()
-    sets = lattice_sets(n, cfg.side)
     masks, stats = [], []
     for k in range(cfg.masks):
-        a, st = _optimize_mask(n, k, cfg, sets)
+        a, st = _optimize_mask(n, k, cfg)
         masks.append(a)
         stats.append(st)
-    dtype = np.uint16 if cfg.side <= 256 else np.uint32
-    return RotationMasks(n, korobov_generator(n) if n > 1 else 1, np.stack(masks).astype(dtype)).check(), stats
+    return _masks(n, masks, cfg), stats
+
+
+def _masks(n: int, arrays, cfg: TrainingConfig) -> RotationMasks:
+    film, shading = base_sets(n, cfg.film_latin)
+    return RotationMasks(n, np.stack(arrays).astype(np.uint16), film, shading).check()
 
 
 def _worker(n, k, cfg_dict):
@@ -256,7 +268,10 @@ class RotationSet:
                   "counts": np.array(self.counts, dtype=np.int64)}
         for n, m in self.by_count.items():
             arrays[f"masks_{n}"] = np.asarray(m.values)
-            arrays[f"generator_{n}"] = np.array(m.generator)
+            for tag, b in (("film", m.film), ("shading", m.shading)):
+                arrays[f"{tag}_points_{n}"] = np.asarray(b.points, dtype=np.float64)
+                arrays[f"{tag}_basis_{n}"] = np.array(b.basis if b.basis is not None else [], dtype=np.int64)
+                arrays[f"{tag}_name_{n}"] = np.array(b.name)
 
         def write(tmp):
             with open(tmp, "wb") as f:
@@ -271,8 +286,15 @@ def _parse(source, label: str) -> RotationSet:
                 raise RotationFileError(f"{label}: not a rotation-mask file of format {FORMAT_VERSION} "
                                         f"(write one with `vcsampler optimize`)")
             cfg = TrainingConfig(**json.loads(str(z["config"])))
-            by = {int(n): RotationMasks(int(n), int(z[f"generator_{n}"]), np.array(z[f"masks_{n}"])).check()
-                  for n in z["counts"].tolist()}
+            by = {}
+            for n in z["counts"].tolist():
+                bases = []
+                for tag in ("film", "shading"):
+                    basis = z[f"{tag}_basis_{n}"].tolist()
+                    bases.append(BaseSet(np.array(z[f"{tag}_points_{n}"], dtype=np.float64),
+                                         tuple(tuple(int(c) for c in v) for v in basis) if basis else None,
+                                         str(z[f"{tag}_name_{n}"])))
+                by[int(n)] = RotationMasks(int(n), np.array(z[f"masks_{n}"]), *bases).check()
     except RotationFileError:
         raise
     except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
@@ -325,10 +347,7 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
     finally:
         if bar is not None:
             bar.close()
-    dtype = np.uint16 if cfg.side <= 256 else np.uint32
-    by = {n: RotationMasks(n, korobov_generator(n) if n > 1 else 1,
-                           np.stack([out[(n, k)] for k in range(cfg.masks)]).astype(dtype)).check()
-          for n in counts}
+    by = {n: _masks(n, [out[(n, k)] for k in range(cfg.masks)], cfg) for n in counts}
     return RotationSet(cfg, by, {f"{n}/{k}": st for (n, k), st in stats.items()})
 
 

@@ -354,6 +354,16 @@ class Values:
         else:
             base, self.basis = patterns.rank1_lattice(n)
         self.base = ops.table(base) if n > 1 else (int(base[0, 0]), int(base[0, 1]))
+        # optimised masks: the film dimension may move another base set than the others
+        self.split = False
+        if optimized is not None and n > 1:
+            film, shading = optimized.film, optimized.shading
+            self.basis = shading.basis
+            self.film_basis = film.basis
+            self.split = film.name != shading.name
+            pts = np.concatenate([shading.fixed_points(), film.fixed_points()] if self.split else
+                                 [shading.fixed_points()])
+            self.base = ops.table(pts)
 
     def value_1d(self, lanes: Lanes, dim):
         """``(k' + u) / n`` with ``k'`` the permuted stratum of the sample: the rotation ``u / n`` stays
@@ -397,7 +407,22 @@ class Values:
             return ((ops.gather(base, 2 * k) ^ rx) + (ux >> m),
                     (ops.gather(base, 2 * k + 1) ^ ry) + (uy >> m))
         k = _stratum_index(ops, pkey, lanes.index, n)
-        (b1x, b1y), (b2x, b2y) = ((c & hashing.U32_MASK for c in b) for b in self.basis)
+        if not self.split:
+            return self._moved(base, k, ux, uy, self.basis)
+        # dimension 0 reads the film base set (the table's second half), the others the shading one
+        film = dim == 0
+        kk = ops.select(film, k + n, k)
+        x, y = self._moved(base, kk, ux, uy, self.basis)
+        fx, fy = self._moved(base, kk, ux, uy, self.film_basis)
+        return ops.select(film, fx, x), ops.select(film, fy, y)
+
+    def _moved(self, base, k, ux, uy, basis):
+        """Base point ``k`` shifted by the rotation: ``(u_x B1 + u_y B2) / n`` inside the lattice cell for a
+        lattice basis, ``(u_x, u_y)`` over the whole torus for ``basis = None``."""
+        ops, n = self.ops, self.n
+        if basis is None:
+            return ops.gather(base, 2 * k) + ux, ops.gather(base, 2 * k + 1) + uy
+        (b1x, b1y), (b2x, b2y) = ((c & hashing.U32_MASK for c in b) for b in basis)
         sx, sy = _scale_down(ux, n), _scale_down(uy, n)
         return (ops.gather(base, 2 * k) + (sx * b1x + sy * b2x),
                 ops.gather(base, 2 * k + 1) + (sx * b1y + sy * b2y))
