@@ -1,6 +1,7 @@
 """The evaluation harness end to end on tiny films: scenes, references, runner cache, report, CLI."""
 import csv
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -46,12 +47,23 @@ def test_scene_argument_checks(mi_variant, assets):
         scenes.scene_dict("cornell", 16, {"sample_count": 4}, assets)
 
 
-def test_code_tag_keys_the_cache(mi_variant):
+def test_code_tag_keys_the_cache(mi_variant, tmp_path):
     import mitsuba as mi
     assert entries.code_tag("independent") == f"mi{mi.__version__}"
-    peer = entries.code_tag("vcsampler:pattern=net")
-    assert peer.startswith(f"mi{mi.__version__}-") and len(peer.split("-")[-1]) == 10
-    assert entries.code_tag("zsobol") == peer  # one hash of the plugin sources for all project plugins
+    ours = entries.code_tag("vcsampler:pattern=net")
+    assert ours.startswith(f"mi{mi.__version__}-") and len(ours.split("-")[-1]) == 10
+    assert entries.code_tag("vcsampler") == ours  # options do not change the code
+    assert entries.code_tag("zsobol") != ours     # each plugin's own modules: zsobol reads no masks
+    pkg = Path(entries.__file__).resolve().parents[1]
+    closure = {f.relative_to(pkg).as_posix() for f in entries._package_closure(pkg / "samplers" / "vcsampler.py", pkg)}
+    assert {"optimize/rotations.py", "masks/generate.py", "samplers/base.py"} <= closure
+    assert "optimize/rotations.py" not in {f.relative_to(pkg).as_posix() for f in
+                                           entries._package_closure(pkg / "samplers" / "zsobol.py", pkg)}
+    # a file named by an option is part of the key, by content
+    a, b = tmp_path / "a.npz", tmp_path / "b.npz"
+    a.write_bytes(b"one")
+    b.write_bytes(b"two")
+    assert entries.code_tag(f"vcsampler:rotation_masks={a}") != entries.code_tag(f"vcsampler:rotation_masks={b}")
 
 
 def test_used_counts_follow_the_sampler(mi_variant):
@@ -138,9 +150,17 @@ def test_verdict_and_criteria_logic():
     blur = [r for r in rows if r["criterion"] == "blur_low"]
     mse = [r for r in rows if r["criterion"] == "mse_4up"]
     assert [r["spp"] for r in blur] == [1, 4, 16] and all(r["met"] for r in blur)
+    # compared only where the peers render: stratified renders 1 and 9, ldsampler 1..256
     assert [r["spp"] for r in mse] == [4, 16, 64, 256]
-    # ldsampler's MSE falls faster: at 256 spp vcsampler is far more than 15 % above it
-    assert not mse[-1]["met"] and mse[-1]["vs_ldsampler"] > 1.15
+    assert all(math.isnan(r["vs_stratified"]) for r in mse)
+    # ldsampler's MSE falls faster: from some count on vcsampler is above it (no interval: no tie)
+    assert not mse[-1]["met"] and mse[-1]["vs_ldsampler"] > 1
+    geo = {(r["scene"], r["peer"]): r for r in rows if r["criterion"] == "blur_geomean"}
+    # zsobol / ours = 2 at every count, ldsampler / ours = 5: both at least 1.25
+    assert geo[("s", "zsobol")]["factor"] == pytest.approx(2.0) and geo[("all scenes", "ldsampler")]["met"]
+    assert geo[("s", "ldsampler")]["factor"] == pytest.approx(5.0) and geo[("s", "ldsampler")]["counts"] == 3
+    # a tie within the interval counts as not above
+    assert report._not_above((1.05, 0.1), (1.0, 0.1)) and not report._not_above((1.5, 0.1), (1.0, 0.1))
     rank = {r["sampler"]: r for r in report.ranking(summ, cfg, ["independent", "vcsampler", "stratified"])}
     assert rank["independent"]["blur_low"] == pytest.approx(1.0)
     # vcsampler's blurred MSE is 0.05 x independent's at every count; all are ranked on the points

@@ -61,27 +61,53 @@ def available_plugins() -> set[str]:
     return ok
 
 
+def _package_closure(start: Path, pkg: Path) -> list[Path]:
+    """The package's modules ``start`` imports, directly or not (module-level and function-local
+    ``from .. import`` statements, read with ``ast``), ``start`` included; sorted."""
+    import ast
+    seen, todo = set(), [start.resolve()]
+    while todo:
+        f = todo.pop()
+        if f in seen or not f.is_file():
+            continue
+        seen.add(f)
+        tree = ast.parse(f.read_text())
+        here = f.parent
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.ImportFrom) or not node.level:
+                continue
+            base = here
+            for _ in range(node.level - 1):
+                base = base.parent
+            parts = node.module.split(".") if node.module else []
+            target = base.joinpath(*parts)
+            cands = [target.with_suffix(".py"), target / "__init__.py"]
+            cands += [target / f"{a.name}.py" for a in node.names]  # from . import module
+            todo += [c for c in cands if c.is_file() and pkg in c.parents]
+    return sorted(seen)
+
+
 def code_tag(spec: str) -> str:
     """A short tag of the code that renders entry ``spec``, part of the render cache key, so that a
-    changed plugin never reuses stale renders: ``mi<version>`` for Mitsuba's samplers, plus a hash
-    of the sources of the sampler plugins, the mask generator, the point sets and the rotation masks
-    they use (code and the shipped data) for the project's plugins, and of the content of any file an
-    option names (``rotation_masks=FILE``, ``mask=FILE``)."""
+    changed plugin never reuses stale renders: ``mi<version>`` for Mitsuba's samplers; for the
+    project's plugins, a hash of every package module the plugin's module imports (directly or not),
+    of the shipped rotation masks when it reads them, and of the content of any file an option names
+    (``rotation_masks=FILE``, ``mask=FILE``).  A change to one plugin leaves the others' renders valid."""
     import hashlib
 
     import mitsuba as mi
     tag = f"mi{mi.__version__}"
-    if plugin_name(spec) in BUILTIN:
+    name = plugin_name(spec)
+    if name in BUILTIN:
         return tag
     pkg = Path(__file__).resolve().parents[1]
-    files = (sorted((pkg / "samplers").glob("*.py")) + sorted((pkg / "masks").glob("*.py"))
-             + sorted((pkg / "optimize").glob("*.py")) + sorted((pkg / "data").glob("*.npz"))
-             + [pkg / "points" / "bestcandidate.py", pkg / "points" / "bestcandidate_kernel.py",
-                pkg / "points" / "sobol.py", pkg / "points" / "lattice.py"])
+    files = _package_closure(pkg / "samplers" / f"{name}.py", pkg) + [pkg / "samplers" / "__init__.py"]
+    if any(f.parent.name == "optimize" for f in files):
+        files += sorted((pkg / "data").glob("*.npz"))
     files += [Path(v) for v in parse_entry(spec)[1].values() if isinstance(v, str) and Path(v).is_file()]
     h = hashlib.sha1()
     for f in files:
-        h.update(f.name.encode())
+        h.update(str(f.relative_to(pkg) if pkg in f.parents else f.name).encode())
         h.update(f.read_bytes())
     return f"{tag}-{h.hexdigest()[:10]}"
 

@@ -137,53 +137,85 @@ def verdict(summary, config, samplers) -> list[dict]:
     return rows
 
 
-#: the two criteria the dither-array sampler is held to (:func:`criteria`), by their report headings
+#: the criteria the dither-array sampler is held to (:func:`criteria`), by their report headings
 CRITERIA = {
-    "blur_low": "lowest blurred MSE (σ = 1 px) of all samplers at 1-16 spp, at least 1.5x below "
-                "`independent` and below `zsobol`",
-    "mse_4up": "plain MSE never worse than `stratified` and within 15 % of `ldsampler` at every spp >= 4",
+    "blur_low": "lowest blurred MSE (σ = 1 px) of all samplers at every count 1-16 it renders, against each "
+                "other sampler at the counts that sampler really renders (a tie within the 95 % interval "
+                "of the difference counts)",
+    "blur_geomean": "geometric mean, over the counts 1-16 both render, of the other's blurred MSE over ours "
+                    "at least 1.25 for `zsobol` and for `ldsampler`",
+    "mse_4up": "plain MSE at every count >= 4 not above `ldsampler`'s or `stratified`'s where they render "
+               "that count (ties within the 95 % interval count)",
 }
+#: the peers of the geometric-mean criterion and the factor it asks for
+GEOMEAN_PEERS, GEOMEAN_FACTOR = ("zsobol", "ldsampler"), 1.25
+
+
+def _exact(summary, scene, sampler, metric, n):
+    """``(mean, ci95)`` where ``sampler`` really rendered ``n`` samples, else None."""
+    row = summary.get((scene, sampler, n))
+    if row is None or metric not in row or not math.isfinite(row[metric][0]):
+        return None
+    return row[metric]
+
+
+def _not_above(ours, other) -> bool:
+    """``ours <= other``, or above it by less than the 95 % interval of the difference."""
+    (a, ca), (b, cb) = ours, other
+    return a <= b or a - b <= math.hypot(ca if math.isfinite(ca) else 0.0, cb if math.isfinite(cb) else 0.0)
 
 
 def criteria(summary, config, samplers) -> list[dict]:
-    """:data:`CRITERIA` for every ``vcsampler`` entry, at each of its own (real) sample counts.
+    """:data:`CRITERIA` for every ``vcsampler`` entry; peers compared only at counts they really render.
 
-    One row per (entry, scene, count): ``criterion`` is ``"blur_low"`` (counts 1-16) or ``"mse_4up"``
-    (counts >= 4), ``met`` whether it holds, plus the values compared."""
+    Rows: ``criterion`` ``"blur_low"`` (one per entry, scene and count 1-16: ``met``, the best other
+    sampler there and the ratios over ``independent`` and ``zsobol``), ``"blur_geomean"`` (one per
+    entry, scene -- and ``"all scenes"`` -- and peer of :data:`GEOMEAN_PEERS`: ``factor``, the geometric
+    mean of peer / ours, over ``counts``) and ``"mse_4up"`` (one per entry, scene and count >= 4)."""
     rows = []
     ours = [s for s in samplers if s.split(":")[0] == "vcsampler"]
     others = [s for s in samplers if s not in ours]
     for v in ours:
+        logs_all = {p: [] for p in GEOMEAN_PEERS}
         for scene in config["scenes"]:
             xs, _ = curve(summary, scene, v, "mse_blur1")
+            logs = {p: [] for p in GEOMEAN_PEERS}
             for n in (int(x) for x in xs):
-                b = value_at(summary, scene, v, "mse_blur1", n)[0]
+                mine = _exact(summary, scene, v, "mse_blur1", n)
                 if LOW[0] <= n <= LOW[1]:
-                    peer = {s: value_at(summary, scene, s, "mse_blur1", n) for s in others}
-                    finite = {s: p for s, p in peer.items() if math.isfinite(p[0])}
-                    best_other = min(finite, key=lambda s: finite[s][0]) if finite else None
-                    ind = peer.get("independent", (float("nan"), False))
-                    zs = peer.get("zsobol", (float("nan"), False))
-                    rows.append({"criterion": "blur_low", "sampler": v, "scene": scene, "spp": n, "value": b,
-                                 "best_other": best_other,
-                                 "best_other_value": finite[best_other][0] if best_other else float("nan"),
-                                 "best_other_exact": finite[best_other][1] if best_other else False,
-                                 "independent_ratio": ind[0] / b if b > 0 else float("nan"),
-                                 "zsobol_ratio": zs[0] / b if b > 0 else float("nan"),
-                                 "lowest": best_other is None or b < finite[best_other][0],
-                                 "met": (best_other is None or b < finite[best_other][0])
-                                 and ind[0] >= 1.5 * b and (not math.isfinite(zs[0]) or b < zs[0])})
+                    peer = {s: e for s in others if (e := _exact(summary, scene, s, "mse_blur1", n)) is not None}
+                    best = min(peer, key=lambda s: peer[s][0]) if peer else None
+                    ind, zs = peer.get("independent"), peer.get("zsobol")
+                    rows.append({"criterion": "blur_low", "sampler": v, "scene": scene, "spp": n, "value": mine[0],
+                                 "ci": mine[1], "best_other": best,
+                                 "best_other_value": peer[best][0] if best else float("nan"),
+                                 "independent_ratio": ind[0] / mine[0] if ind else float("nan"),
+                                 "zsobol_ratio": zs[0] / mine[0] if zs else float("nan"),
+                                 "lowest": best is None or mine[0] < peer[best][0],
+                                 "met": all(_not_above(mine, e) for e in peer.values())})
+                    for p in GEOMEAN_PEERS:
+                        if p in peer:
+                            logs[p].append(math.log(peer[p][0] / mine[0]))
                 if n >= 4:
-                    mse = value_at(summary, scene, v, "mse", n)[0]
-                    st = value_at(summary, scene, "stratified", "mse", n)
-                    ld = value_at(summary, scene, "ldsampler", "mse", n)
-                    rows.append({"criterion": "mse_4up", "sampler": v, "scene": scene, "spp": n, "value": mse,
-                                 "stratified": st[0], "stratified_exact": st[1],
-                                 "ldsampler": ld[0], "ldsampler_exact": ld[1],
-                                 "vs_stratified": mse / st[0] if st[0] > 0 else float("nan"),
-                                 "vs_ldsampler": mse / ld[0] if ld[0] > 0 else float("nan"),
-                                 "met": (not math.isfinite(st[0]) or mse <= st[0])
-                                 and (not math.isfinite(ld[0]) or mse <= 1.15 * ld[0])})
+                    m = _exact(summary, scene, v, "mse", n)
+                    st, ld = (_exact(summary, scene, s, "mse", n) for s in ("stratified", "ldsampler"))
+                    if st is None and ld is None:
+                        continue
+                    rows.append({"criterion": "mse_4up", "sampler": v, "scene": scene, "spp": n, "value": m[0],
+                                 "vs_stratified": m[0] / st[0] if st else float("nan"),
+                                 "vs_ldsampler": m[0] / ld[0] if ld else float("nan"),
+                                 "met": all(_not_above(m, e) for e in (st, ld) if e is not None)})
+            for p in GEOMEAN_PEERS:
+                if logs[p]:
+                    logs_all[p] += logs[p]
+                    f = math.exp(np.mean(logs[p]))
+                    rows.append({"criterion": "blur_geomean", "sampler": v, "scene": scene, "peer": p,
+                                 "factor": f, "counts": len(logs[p]), "met": f >= GEOMEAN_FACTOR})
+        for p in GEOMEAN_PEERS:
+            if logs_all[p]:
+                f = math.exp(np.mean(logs_all[p]))
+                rows.append({"criterion": "blur_geomean", "sampler": v, "scene": "all scenes", "peer": p,
+                             "factor": f, "counts": len(logs_all[p]), "met": f >= GEOMEAN_FACTOR})
     return rows
 
 
@@ -494,28 +526,34 @@ def _criteria_section(cfg, summary, samplers) -> list[str]:
     if not rows:
         return out + ["No `vcsampler` entry was measured in this run: the criteria cannot be checked."]
     out += [f"Blurred MSE at 1-16 spp: {CRITERIA['blur_low']}.\n",
-            "| sampler | scene | spp | blurred MSE | best other | its value | indep / ours | zsobol / ours | met |",
-            "|---|---|---|---|---|---|---|---|---|"]
+            "| sampler | scene | spp | blurred MSE ± 95 % | best other | its value | indep / ours | zsobol / ours "
+            "| met |", "|---|---|---|---|---|---|---|---|---|"]
     for r in (r for r in rows if r["criterion"] == "blur_low"):
-        star = "" if r["best_other_exact"] else "*"
-        out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | {r['best_other']} | "
-                   f"{_g(r['best_other_value'])}{star} | {_g(r['independent_ratio'])} | {_g(r['zsobol_ratio'])} | "
-                   f"{'yes' if r['met'] else '**no**'} |")
+        out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} ± {_g(r['ci'], 2)} | "
+                   f"{r['best_other']} | {_g(r['best_other_value'])} | {_g(r['independent_ratio'])} | "
+                   f"{_g(r['zsobol_ratio'])} | {'yes' if r['met'] else '**no**'} |")
+    out += [f"\nAdvantage in blurred MSE: {CRITERIA['blur_geomean']}.\n",
+            "| sampler | scene | " + " | ".join(f"{p} / ours (counts)" for p in GEOMEAN_PEERS) + " | met |",
+            "|---|---|" + "---|" * len(GEOMEAN_PEERS) + "---|"]
+    geo = [r for r in rows if r["criterion"] == "blur_geomean"]
+    for key in dict.fromkeys((r["sampler"], r["scene"]) for r in geo):
+        rs = {r["peer"]: r for r in geo if (r["sampler"], r["scene"]) == key}
+        cells = [f"{_g(rs[p]['factor'])} ({rs[p]['counts']})" if p in rs else "-" for p in GEOMEAN_PEERS]
+        out.append(f"| {key[0]} | {key[1]} | " + " | ".join(cells) +
+                   f" | {'yes' if all(r['met'] for r in rs.values()) else '**no**'} |")
     out += [f"\nMSE at >= 4 spp: {CRITERIA['mse_4up']}.\n",
             "| sampler | scene | spp | MSE | ours / stratified | ours / ldsampler | met |",
             "|---|---|---|---|---|---|---|"]
     for r in (r for r in rows if r["criterion"] == "mse_4up"):
-        out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | "
-                   f"{_g(r['vs_stratified'])}{'' if r['stratified_exact'] else '*'} | "
-                   f"{_g(r['vs_ldsampler'])}{'' if r['ldsampler_exact'] else '*'} | "
-                   f"{'yes' if r['met'] else '**no**'} |")
-    out += ["\n| sampler | blurred MSE at 1-16 spp: met | MSE at >= 4 spp: met |", "|---|---|---|"]
+        out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | {_g(r['vs_stratified'])} | "
+                   f"{_g(r['vs_ldsampler'])} | {'yes' if r['met'] else '**no**'} |")
+    out += ["\n| sampler | " + " | ".join(f"{c}: met" for c in CRITERIA) + " |", "|---|" + "---|" * len(CRITERIA)]
     for v in dict.fromkeys(r["sampler"] for r in rows):
         cells = []
         for c in CRITERIA:
-            rs = [r for r in rows if r["criterion"] == c and r["sampler"] == v]
+            rs = [r for r in rows if r["criterion"] == c and r["sampler"] == v and r.get("scene") != "all scenes"]
             cells.append(f"{sum(r['met'] for r in rs)} of {len(rs)}")
-        out.append(f"| {v} | {cells[0]} | {cells[1]} |")
+        out.append(f"| {v} | " + " | ".join(cells) + " |")
     return out
 
 
