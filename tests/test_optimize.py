@@ -35,6 +35,12 @@ def test_edge_and_bump_integrals_are_exact():
     r = integrands.axis_steps(10, 1, rng)
     assert r.kernel == anneal.ROWS and np.allclose(r.params[:, :2], [0, 1])
     assert np.allclose(r.integrals, r.params[:, 2])
+    t = (np.arange(1 << 18) + 0.5) / (1 << 18)
+    w = integrands.waves_1d(10, rng)
+    for (a, b, c), val in zip(w.params, w.integrals):
+        assert abs((np.exp(a * t) * np.cos(b * t + c)).mean() - val) < 1e-8
+    st = integrands.steps_1d(5, rng)
+    assert np.allclose(st.integrals, st.params[:, 0])
 
 
 def test_error_table_matches_direct_evaluation():
@@ -51,6 +57,18 @@ def test_error_table_matches_direct_evaluation():
                 assert t[v, f] == pytest.approx(fam.weight * (vals.mean() - fam.integrals[f]), abs=1e-6)
     with pytest.raises(ValueError, match="points must be"):
         integrands.error_table(np.zeros((3, 2)), fam)
+    # 1D families take (V, n) points
+    pts1 = rng.random((7, 5))
+    for fam in (integrands.steps_1d(6, rng), integrands.waves_1d(4, rng, weight=3.0)):
+        t = integrands.error_table(pts1, fam)
+        for v in range(7):
+            for f in range(len(fam)):
+                p = fam.params[f]
+                vals = (pts1[v] < p[0]).astype(float) if fam.kind == "step1" else \
+                    np.exp(p[0] * pts1[v]) * np.cos(p[1] * pts1[v] + p[2])
+                assert t[v, f] == pytest.approx(fam.weight * (vals.mean() - fam.integrals[f]), abs=1e-5)
+        with pytest.raises(ValueError, match="points must be"):
+            integrands.error_table(rng.random((3, 2, 2)), fam)
 
 
 # ---- the energy --------------------------------------------------------------------------------
@@ -168,14 +186,33 @@ def test_optimized_masks_make_held_out_errors_bluer():
     assert stats[0]["energy"] < stats[0]["energy_initial"]
 
 
+def test_one_d_masks_start_from_the_rank_mask_and_get_bluer():
+    """A 1D mask (4 spp, 32^2) against the rank mask it starts from, on held-out 1D steps and waves:
+    the filtered error drops by more than a quarter; every value stays once."""
+    from vcsampler import cached_mask
+    from vcsampler.optimize.rotations import _optimize_mask_1d, strata_sets
+    cfg = TrainingConfig(side=32, iterations_1d=100_000)
+    a, st = _optimize_mask_1d(4, 0, cfg)
+    assert np.array_equal(np.sort(a.ravel()), np.arange(32 * 32)) and st["energy"] < st["energy_initial"]
+    rng = np.random.default_rng(4321)
+    sets = strata_sets(4, 32)
+    start = np.asarray(cached_mask(32, 1.5, 101).ranks).ravel()
+    for fam in (integrands.steps_1d(64, rng), integrands.waves_1d(16, rng)):
+        t = integrands.error_table(sets, fam)
+        kinds = np.zeros(len(fam), int)
+        assert anneal.energy(t, kinds, a.ravel(), 32) < 0.75 * anneal.energy(t, kinds, start, 32), fam.kind
+
+
 def test_rotation_set_file_roundtrip_and_errors(tmp_path):
-    cfg = TrainingConfig(side=16, masks=2, iterations=2000, edges=8, bumps=4, axis_steps=4)
+    cfg = TrainingConfig(side=16, masks=2, iterations=2000, edges=8, bumps=4, axis_steps=4, iterations_1d=2000)
     rset = rotations.optimize_rotations([1, 3], cfg)
     path = rset.save(tmp_path / "r.npz")
     back = load_rotations(path)
     assert back.counts == (1, 3) and back.config == cfg
     for n in (1, 3):
         assert np.array_equal(back.get(n).values, rset.get(n).values)
+        assert np.array_equal(back.get(n).values_1d, rset.get(n).values_1d)
+        assert back.get(n).values_1d.shape == (1, 16, 16)
     assert back.get(2) is None
     # the same configuration gives the same bits, whatever the number of jobs
     again = rotations.optimize_rotations([3], cfg, jobs=2)
@@ -188,6 +225,8 @@ def test_rotation_set_file_roundtrip_and_errors(tmp_path):
         RotationMasks(3, bad, m3.film, m3.shading).check()
     with pytest.raises(RotationFileError, match="base set"):
         RotationMasks(3, m3.values, bases.lattice_base(4), m3.shading).check()
+    with pytest.raises(RotationFileError, match="1D rotation mask 0"):
+        RotationMasks(3, m3.values, m3.film, m3.shading, bad[:1]).check()
     np.savez(tmp_path / "foreign.npz", x=np.zeros(3))
     with pytest.raises(RotationFileError, match="not a rotation-mask file"):
         load_rotations(tmp_path / "foreign.npz")
@@ -212,6 +251,7 @@ def test_shipped_set():
     assert set(range(1, 65)) | {128, 256} == set(rset.counts)
     m = rset.get(16)
     assert m.values.shape == (4, 64, 64) and m.side == 64 and m.masks == 4
+    assert m.values_1d.shape == (1, 64, 64)
 
 
 def test_base_sets():

@@ -45,6 +45,8 @@ def add_arguments(p):
     p.add_argument("--side", type=int, default=d.side, help="mask side M, a power of two in [8, 256]")
     p.add_argument("--masks", type=int, default=d.masks,
                    help="masks per count (>= 1): mask 0 for the film position, the rest for other 2D dimensions")
+    p.add_argument("--masks-1d", type=int, default=d.masks_1d,
+                   help="1D masks per count (>= 0; 0: the 1D dimensions read the rank mask)")
     p.add_argument("--sigma", type=float, default=d.sigma, help="screen-space Gaussian of the energy, pixels (> 0)")
     p.add_argument("--iterations", type=int, default=d.iterations, help="proposed swaps per mask (>= 0)")
     p.add_argument("--seed", type=int, default=d.seed, help="seed of integrands, initial masks and search (>= 0)")
@@ -61,15 +63,16 @@ def run(args) -> int:
     if out.exists() and out.is_dir():
         raise ValueError(f"--output {str(out)!r} is a folder")
     counts = parse_counts(args.counts)
-    cfg = TrainingConfig(side=args.side, masks=args.masks, sigma=args.sigma, iterations=args.iterations,
-                         seed=args.seed)
+    cfg = TrainingConfig(side=args.side, masks=args.masks, masks_1d=args.masks_1d, sigma=args.sigma,
+                         iterations=args.iterations, seed=args.seed)
     t0 = time.perf_counter()
     rset = optimize_rotations(counts, cfg, jobs=args.jobs, progress=not args.no_progress)
     elapsed = time.perf_counter() - t0
     rset.save(out)
     stats = rset.stats
     per_mask = [s["seconds"] for s in stats.values()]
-    print(f"wrote {out}: {len(rset.counts)} sample counts x {cfg.masks} masks of {cfg.side}x{cfg.side} in "
+    print(f"wrote {out}: {len(rset.counts)} sample counts x ({cfg.masks} 2D + {cfg.masks_1d} 1D) masks of "
+          f"{cfg.side}x{cfg.side} in "
           f"{elapsed:.1f} s ({sum(per_mask) / max(1, len(per_mask)):.2f} s per mask, {args.jobs} jobs)")
     drop = [1.0 - s["energy"] / s["energy_initial"] for s in stats.values() if s["energy_initial"] > 0]
     if drop:

@@ -16,6 +16,10 @@ Samplers with Blue-Noise Error Distribution"), who add smooth ones.  The familie
 * :func:`bumps` -- smooth separable Gaussians ``exp(-(x-mx)^2 / 2 sx^2 - (y-my)^2 / 2 sy^2)``, not
   periodic on the torus (shading, light fall-off), exact integrals through ``erf``.
 
+For the 1D dimensions (time, Russian roulette, lobe and light selection), :func:`steps_1d`
+(``1[x < t]``: the discrete choices) and :func:`waves_1d` (``exp(a x) cos(b x + c)``: smooth, not
+periodic).
+
 :func:`error_table` evaluates, for a stack of ``V`` point sets (one per value of a rotation mask), the
 error ``(1/n) sum_k f(p_k) - integral(f)`` of every integrand: the ``(V, F)`` table whose rows the
 optimiser permutes.
@@ -30,7 +34,7 @@ import numpy as np
 
 from .anneal import AREA, COLUMNS, ROWS
 
-__all__ = ["Family", "edges", "axis_steps", "bumps", "error_table", "halfplane_areas"]
+__all__ = ["Family", "edges", "axis_steps", "bumps", "steps_1d", "waves_1d", "error_table", "halfplane_areas"]
 
 
 @dataclass(frozen=True)
@@ -124,6 +128,53 @@ def bumps(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
     return Family("bump", params, integ, AREA, weight)
 
 
+def steps_1d(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
+    """``count`` 1D steps ``1[x < t]``, ``t`` uniform (kind ``"step1"``, params rows ``(t,)``)."""
+    t = rng.uniform(0.0, 1.0, count)
+    return Family("step1", t[:, None], t.copy(), AREA, weight)
+
+
+def waves_1d(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
+    """``count`` smooth 1D functions ``exp(a x) cos(b x + c)``: ``a`` in [-3, 3], ``b`` in [0, 8], ``c`` in
+    [0, 2 pi) (kind ``"wave1"``), with exact integrals ``Re[(e^(z) - 1) e^(ic) / z]``, ``z = a + ib``."""
+    a = rng.uniform(-3.0, 3.0, count)
+    b = rng.uniform(0.0, 8.0, count)
+    c = rng.uniform(0.0, 2.0 * np.pi, count)
+    z = a + 1j * b
+    integ = np.real((np.exp(z) - 1.0) * np.exp(1j * c) / z)
+    return Family("wave1", np.stack([a, b, c], axis=1), integ, AREA, weight)
+
+
+@nb.njit(parallel=True, cache=True)
+def _step1_table(points, params, integrals, weight):
+    V, n = points.shape[0], points.shape[1]
+    F = params.shape[0]
+    out = np.empty((V, F), dtype=np.float32)
+    for v in nb.prange(V):
+        for f in range(F):
+            s = 0
+            for k in range(n):
+                if points[v, k] < params[f, 0]:
+                    s += 1
+            out[v, f] = weight * (s / n - integrals[f])
+    return out
+
+
+@nb.njit(parallel=True, cache=True)
+def _wave1_table(points, params, integrals, weight):
+    V, n = points.shape[0], points.shape[1]
+    F = params.shape[0]
+    out = np.empty((V, F), dtype=np.float32)
+    for v in nb.prange(V):
+        for f in range(F):
+            s = 0.0
+            for k in range(n):
+                x = points[v, k]
+                s += math.exp(params[f, 0] * x) * math.cos(params[f, 1] * x + params[f, 2])
+            out[v, f] = weight * (s / n - integrals[f])
+    return out
+
+
 @nb.njit(parallel=True, cache=True)
 def _edge_table(points, params, integrals, weight):
     V, n = points.shape[0], points.shape[1]
@@ -159,11 +210,13 @@ def _bump_table(points, params, integrals, weight):
 
 def error_table(points, family: Family) -> np.ndarray:
     """``(V, F)`` float32: the weighted error of each of ``V`` point sets (``points``: ``(V, n, 2)`` in
-    ``[0, 1)^2``) on each integrand of ``family``."""
+    ``[0, 1)^2``, or ``(V, n)`` in ``[0, 1)`` for the 1D families) on each integrand of ``family``."""
     pts = np.ascontiguousarray(points, dtype=np.float64)
-    if pts.ndim != 3 or pts.shape[2] != 2:
-        raise ValueError(f"points must be (V, n, 2), got shape {pts.shape}")
+    one_d = family.kind in ("step1", "wave1")
+    if (one_d and pts.ndim != 2) or (not one_d and (pts.ndim != 3 or pts.shape[2] != 2)):
+        raise ValueError(f"points must be {'(V, n)' if one_d else '(V, n, 2)'} for {family.kind!r} "
+                         f"integrands, got shape {pts.shape}")
     params = np.ascontiguousarray(family.params, dtype=np.float64)
     integ = np.ascontiguousarray(family.integrals, dtype=np.float64)
-    kernel = _edge_table if family.kind == "edge" else _bump_table
+    kernel = {"edge": _edge_table, "bump": _bump_table, "step1": _step1_table, "wave1": _wave1_table}[family.kind]
     return kernel(pts, params, integ, float(family.weight))

@@ -38,6 +38,12 @@ which every pixel of a row (column) sees alike and which are scored along the ro
 ``1 .. K-1`` serve the other 2D dimensions (lens, time, the BSDF and emitter pairs of each bounce),
 each trained on its own draw of integrands.  Sample counts are optimised separately: the lattice,
 its cell and hence the error table depend on ``n``.
+
+The 1D dimensions get 1D masks the same way (:func:`strata_sets`): a permutation of the ``M^2``
+levels ``u = (v + jitter) / M^2`` that rotate the stratified set ``(k + u) / n`` inside its strata,
+started from the void-and-cluster rank mask itself and trained on 1D steps and smooth waves
+(:func:`vcsampler.optimize.integrands.steps_1d`, :func:`~vcsampler.optimize.integrands.waves_1d`).
+Uniformity follows as for the rank mask: a permutation under a uniform offset gives a uniform level.
 """
 from __future__ import annotations
 
@@ -90,13 +96,18 @@ class TrainingConfig:
     radius: int = 6               #: largest offset of a proposed swap, pixels
     seed: int = 0                 #: seeds the integrands, the initial void-and-cluster masks, the search
     film_latin: bool = True       #: Latin base sets for the film dimension where lattices are degenerate
+    masks_1d: int = 1             #: 1D masks per count (0: the 1D dimensions read the rank mask)
+    iterations_1d: int = 1_000_000  #: proposed swaps per 1D mask
+    steps_1d: int = 128           #: 1D steps per 1D mask
+    waves_1d: int = 32            #: smooth 1D waves per 1D mask (weighted like the bumps)
 
     def __post_init__(self):
         side = self.side
         if isinstance(side, bool) or not isinstance(side, int) or side < 8 or side > 256 or side & (side - 1):
             raise ValueError(f"side must be a power of two in [8, 256], got {side!r}")
         for name, lo in (("masks", 1), ("iterations", 0), ("edges", 0), ("bumps", 0), ("axis_steps", 0),
-                         ("radius", 1)):
+                         ("radius", 1), ("masks_1d", 0), ("iterations_1d", 0), ("steps_1d", 0),
+                         ("waves_1d", 0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < lo:
                 raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
@@ -112,6 +123,8 @@ class TrainingConfig:
             raise ValueError(f"film_latin must be True or False, got {self.film_latin!r}")
         if self.edges + self.bumps == 0:
             raise ValueError("edges + bumps must be at least 1 (the masks need integrands to train on)")
+        if self.masks_1d and self.steps_1d + self.waves_1d == 0:
+            raise ValueError("steps_1d + waves_1d must be at least 1 when masks_1d > 0")
         check_seed(self.seed)
 
 
@@ -130,6 +143,9 @@ class RotationMasks:
     values: np.ndarray = field(repr=False)
     film: BaseSet = field(repr=False, default=None)
     shading: BaseSet = field(repr=False, default=None)
+    #: ``(K1, side, side)`` permutations of ``0 .. side^2 - 1``: the 1D dimensions' masks (levels
+    #: ``(v + jitter) / side^2`` rotating the stratified set ``(k + u) / n``), or None
+    values_1d: np.ndarray | None = field(repr=False, default=None)
 
     @property
     def side(self) -> int:
@@ -150,10 +166,15 @@ class RotationMasks:
         if v.ndim != 3 or v.shape[1] != v.shape[2] or v.shape[0] < 1:
             raise RotationFileError(f"rotation masks for {self.count} spp: expected (K, M, M), got {v.shape}")
         m2 = v.shape[1] * v.shape[2]
-        for k in range(v.shape[0]):
-            if not np.array_equal(np.sort(v[k].ravel()), np.arange(m2)):
-                raise RotationFileError(f"rotation mask {k} for {self.count} spp is not a permutation of "
-                                        f"0..{m2 - 1}: a sample would not be uniform")
+        stacks = [("", v)] + ([("1D ", np.asarray(self.values_1d))] if self.values_1d is not None else [])
+        for what, arr in stacks:
+            if arr.ndim != 3 or arr.shape[1:] != v.shape[1:]:
+                raise RotationFileError(f"{what}rotation masks for {self.count} spp: expected (K, M, M) like "
+                                        f"the 2D masks, got {arr.shape}")
+            for k in range(arr.shape[0]):
+                if not np.array_equal(np.sort(arr[k].ravel()), np.arange(m2)):
+                    raise RotationFileError(f"{what}rotation mask {k} for {self.count} spp is not a permutation "
+                                            f"of 0..{m2 - 1}: a sample would not be uniform")
         for b in (self.film, self.shading):
             pts = np.asarray(b.points) if b is not None else None
             if pts is None or pts.shape != (self.count, 2) or not np.all((pts >= 0) & (pts < 1)):
@@ -220,28 +241,55 @@ def _optimize_mask(n: int, k: int, cfg: TrainingConfig):
     return a.reshape(cfg.side, cfg.side), {"energy_initial": e0, "energy": e1, "accepted": acc}
 
 
+def strata_sets(n: int, side: int) -> np.ndarray:
+    """``(side^2, n)``: the 1D stratified set ``(k + u) / n`` of every value ``v`` (``u = (v + 1/2) / side^2``)."""
+    u = (np.arange(side * side) + 0.5) / (side * side)
+    return (np.arange(n)[None, :] + u[:, None]) / n
+
+
+def _optimize_mask_1d(n: int, j: int, cfg: TrainingConfig):
+    rng = np.random.default_rng([cfg.seed, n, j, 0x1D])
+    fams = [f for f in (integrands.steps_1d(cfg.steps_1d, rng),
+                        integrands.waves_1d(cfg.waves_1d, rng, cfg.bump_weight)) if len(f)]
+    sets = strata_sets(n, cfg.side)
+    table = np.concatenate([integrands.error_table(sets, f) for f in fams], axis=1)
+    from ..masks import cached_mask  # the starting point: the void-and-cluster mask itself
+    a0 = np.asarray(cached_mask(cfg.side, 1.5, check_seed(cfg.seed + 101 + j)).ranks, dtype=np.int64).ravel()
+    a, e0, e1, acc = anneal.swap_optimize(table, np.zeros(table.shape[1], np.int64), a0, cfg.side,
+                                          sigma=cfg.sigma, iterations=cfg.iterations_1d, radius=cfg.radius,
+                                          tau=cfg.tau, seed=cfg.seed * 7919 + n * 31 + 1000 + j)
+    return a.reshape(cfg.side, cfg.side), {"energy_initial": e0, "energy": e1, "accepted": acc}
+
+
 def optimize_count(n: int, config: TrainingConfig | None = None) -> tuple[RotationMasks, list]:
     """Optimise the ``config.masks`` masks of sample count ``n``; returns the masks and per-mask stats."""
     n = _check_count(n)
     cfg = config or TrainingConfig()
-    masks, stats = [], []
+    masks, masks_1d, stats = [], [], []
     for k in range(cfg.masks):
         a, st = _optimize_mask(n, k, cfg)
         masks.append(a)
         stats.append(st)
-    return _masks(n, masks, cfg), stats
+    for j in range(cfg.masks_1d):
+        a, st = _optimize_mask_1d(n, j, cfg)
+        masks_1d.append(a)
+        stats.append(st)
+    return _masks(n, masks, masks_1d, cfg), stats
 
 
-def _masks(n: int, arrays, cfg: TrainingConfig) -> RotationMasks:
+def _masks(n: int, arrays, arrays_1d, cfg: TrainingConfig) -> RotationMasks:
     film, shading = base_sets(n, cfg.film_latin)
-    return RotationMasks(n, np.stack(arrays).astype(np.uint16), film, shading).check()
+    v1 = np.stack(arrays_1d).astype(np.uint16) if len(arrays_1d) else None
+    return RotationMasks(n, np.stack(arrays).astype(np.uint16), film, shading, v1).check()
 
 
 def _worker(n, k, cfg_dict):
+    """Task ``(n, k)``: 2D mask ``k`` for ``k >= 0``, 1D mask ``-1 - k`` for ``k < 0``."""
     import numba
     numba.set_num_threads(1)
     t = time.perf_counter()
-    a, st = _optimize_mask(n, k, TrainingConfig(**cfg_dict))
+    cfg = TrainingConfig(**cfg_dict)
+    a, st = _optimize_mask(n, k, cfg) if k >= 0 else _optimize_mask_1d(n, -1 - k, cfg)
     st["seconds"] = time.perf_counter() - t
     return n, k, a, st
 
@@ -268,6 +316,8 @@ class RotationSet:
                   "counts": np.array(self.counts, dtype=np.int64)}
         for n, m in self.by_count.items():
             arrays[f"masks_{n}"] = np.asarray(m.values)
+            if m.values_1d is not None:
+                arrays[f"masks1d_{n}"] = np.asarray(m.values_1d)
             for tag, b in (("film", m.film), ("shading", m.shading)):
                 arrays[f"{tag}_points_{n}"] = np.asarray(b.points, dtype=np.float64)
                 arrays[f"{tag}_basis_{n}"] = np.array(b.basis if b.basis is not None else [], dtype=np.int64)
@@ -294,7 +344,8 @@ def _parse(source, label: str) -> RotationSet:
                     bases.append(BaseSet(np.array(z[f"{tag}_points_{n}"], dtype=np.float64),
                                          tuple(tuple(int(c) for c in v) for v in basis) if basis else None,
                                          str(z[f"{tag}_name_{n}"])))
-                by[int(n)] = RotationMasks(int(n), np.array(z[f"masks_{n}"]), *bases).check()
+                v1 = np.array(z[f"masks1d_{n}"]) if f"masks1d_{n}" in z.files else None
+                by[int(n)] = RotationMasks(int(n), np.array(z[f"masks_{n}"]), *bases, v1).check()
     except RotationFileError:
         raise
     except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
@@ -323,7 +374,7 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
         raise ValueError("counts must name at least one sample count")
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
-    tasks = [(n, k) for n in counts for k in range(cfg.masks)]
+    tasks = [(n, k) for n in counts for k in range(-cfg.masks_1d, cfg.masks)]
     # large counts first: their tables cost most, so the pool stays busy to the end
     tasks.sort(key=lambda t: -t[0])
     bar = None
@@ -347,8 +398,9 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
     finally:
         if bar is not None:
             bar.close()
-    by = {n: _masks(n, [out[(n, k)] for k in range(cfg.masks)], cfg) for n in counts}
-    return RotationSet(cfg, by, {f"{n}/{k}": st for (n, k), st in stats.items()})
+    by = {n: _masks(n, [out[(n, k)] for k in range(cfg.masks)],
+                    [out[(n, -1 - j)] for j in range(cfg.masks_1d)], cfg) for n in counts}
+    return RotationSet(cfg, by, {f"{n}/{k if k >= 0 else f'1d{-1 - k}'}": st for (n, k), st in stats.items()})
 
 
 @lru_cache(maxsize=1)

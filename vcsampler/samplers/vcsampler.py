@@ -345,6 +345,11 @@ class Values:
     def __init__(self, ops, rotation: MaskRotation, n: int, pattern: Pattern, optimized=None):
         self.ops, self.rotation, self.n, self.pattern = ops, rotation, n, pattern
         self.optimized = OptimizedRotation(ops, optimized) if optimized is not None else None
+        # 1D dimensions: the optimised 1D mask of the count when the set has one, else the rank mask
+        self.rotation_1d = None
+        if optimized is not None and optimized.values_1d is not None:
+            m = optimized.side
+            self.rotation_1d = MaskRotation(ops, rotation_table(np.asarray(optimized.values_1d[0])), m, m)
         self.lattice = ops.table(patterns.lattice_1d(n))
         if pattern is Pattern.NET:
             if n & (n - 1):
@@ -371,7 +376,10 @@ class Values:
         -- blue noise at any sample count."""
         ops, n = self.ops, self.n
         key = dimension_key(lanes.rkey, dim)
-        u = self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey)
+        if self.rotation_1d is not None:
+            u = self.rotation_1d(key, hashing.SALT_A, lanes.rx, lanes.ry, lanes.pixkey)
+        else:
+            u = self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey)
         if n == 1:
             return u
         k = _stratum_index(ops, hashing.combine(key, lanes.pixkey), lanes.index, n)
