@@ -186,25 +186,28 @@ def test_optimized_masks_make_held_out_errors_bluer():
     assert stats[0]["energy"] < stats[0]["energy_initial"]
 
 
-def test_one_d_masks_start_from_the_rank_mask_and_get_bluer():
-    """A 1D mask (4 spp, 32^2) against the rank mask it starts from, on held-out 1D steps and waves:
-    the filtered error drops by more than a quarter; every value stays once."""
+def test_one_d_masks_start_from_the_rank_mask():
+    """A 1D mask (4 spp, 32^2) against the rank mask it starts from, on held-out 1D waves and steps:
+    on smooth waves the filtered error drops by more than a quarter, on steps it stays within a
+    quarter of the rank mask's (which, blue at every threshold, keeps the lead there: why the shipped
+    set uses the rank mask for 1D dimensions); every value stays once."""
     from vcsampler import cached_mask
     from vcsampler.optimize.rotations import _optimize_mask_1d, strata_sets
-    cfg = TrainingConfig(side=32, iterations_1d=100_000)
+    cfg = TrainingConfig(side=32, iterations_1d=200_000)
     a, st = _optimize_mask_1d(4, 0, cfg)
     assert np.array_equal(np.sort(a.ravel()), np.arange(32 * 32)) and st["energy"] < st["energy_initial"]
     rng = np.random.default_rng(4321)
     sets = strata_sets(4, 32)
     start = np.asarray(cached_mask(32, 1.5, 101).ranks).ravel()
-    for fam in (integrands.steps_1d(64, rng), integrands.waves_1d(16, rng)):
+    for fam, bound in ((integrands.steps_1d(64, rng), 1.25), (integrands.waves_1d(16, rng), 0.75)):
         t = integrands.error_table(sets, fam)
         kinds = np.zeros(len(fam), int)
-        assert anneal.energy(t, kinds, a.ravel(), 32) < 0.75 * anneal.energy(t, kinds, start, 32), fam.kind
+        assert anneal.energy(t, kinds, a.ravel(), 32) < bound * anneal.energy(t, kinds, start, 32), fam.kind
 
 
 def test_rotation_set_file_roundtrip_and_errors(tmp_path):
-    cfg = TrainingConfig(side=16, masks=2, iterations=2000, edges=8, bumps=4, axis_steps=4, iterations_1d=2000)
+    cfg = TrainingConfig(side=16, masks=2, iterations=2000, edges=8, bumps=4, axis_steps=4, masks_1d=1,
+                         iterations_1d=2000)
     rset = rotations.optimize_rotations([1, 3], cfg)
     path = rset.save(tmp_path / "r.npz")
     back = load_rotations(path)
@@ -251,7 +254,7 @@ def test_shipped_set():
     assert set(range(1, 65)) | {128, 256} == set(rset.counts)
     m = rset.get(16)
     assert m.values.shape == (4, 64, 64) and m.side == 64 and m.masks == 4
-    assert m.values_1d.shape == (1, 64, 64)
+    assert m.values_1d is None  # the 1D dimensions read the rank mask
 
 
 def test_base_sets():

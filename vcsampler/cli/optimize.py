@@ -46,7 +46,7 @@ def add_arguments(p):
     p.add_argument("--masks", type=int, default=d.masks,
                    help="masks per count (>= 1): mask 0 for the film position, the rest for other 2D dimensions")
     p.add_argument("--masks-1d", type=int, default=d.masks_1d,
-                   help="1D masks per count (>= 0; 0: the 1D dimensions read the rank mask)")
+                   help="1D masks per count (>= 0; 0: the 1D dimensions read the rank mask, as in the shipped set)")
     p.add_argument("--sigma", type=float, default=d.sigma, help="screen-space Gaussian of the energy, pixels (> 0)")
     p.add_argument("--iterations", type=int, default=d.iterations, help="proposed swaps per mask (>= 0)")
     p.add_argument("--seed", type=int, default=d.seed, help="seed of integrands, initial masks and search (>= 0)")

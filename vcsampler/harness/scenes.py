@@ -22,7 +22,7 @@ Each scene stresses other sample dimensions:
     integrand is smooth in the two light-sample dimensions (where blue noise should show best).
 ``textured_light``
     A copper and a plastic sphere on a rough-plastic floor lit by a rectangular area light whose
-    radiance is a checkered bitmap (written by the project), ``direct`` integrator with MIS: glossy
+    radiance is a checkered float bitmap (written by the project), ``direct`` integrator with MIS: glossy
     lobes (BSDF sampling of two GGX/Beckmann surfaces) against a light with sharp radiance edges
     inside it (emitter sampling is by area, blind to the texture).
 ``bokeh``
@@ -30,7 +30,7 @@ Each scene stresses other sample dimensions:
     front of the focal plane become disks of confusion, a checkered floor blurs with depth:
     the aperture dimension dominates, ``direct`` integrator with MIS.
 ``room``
-    A closed room with a procedural wood-grain floor texture (a bitmap written by the project), a
+    A closed room with a procedural wood-grain floor texture (a float bitmap written by the project), a
     ceiling panel light and a small bright sphere light, ``path`` tracer with ``max_depth`` 7:
     indirect light through many bounce dimensions, two lights of very different sizes.
 
@@ -130,11 +130,14 @@ def envmap_path(assets_dir) -> Path:
 
 
 def _texture_asset(assets_dir, name: str, make) -> str:
-    """A bitmap texture written once into ``assets_dir`` (OpenEXR, atomically) from ``make()``."""
+    """A bitmap texture written once into ``assets_dir`` (atomically) from ``make()``: ``.pfm`` (linear
+    float RGB, through ``mi.Bitmap``).  Not OpenEXR: Mitsuba 3.9.1 deadlocks loading an OpenEXR bitmap
+    with the one Dr.Jit thread the harness loads scenes with, and more threads cost reproducibility
+    (:mod:`.sources`)."""
     path = Path(assets_dir) / name
     if not path.exists():
-        from ..io import write_rgb_exr
-        write_rgb_exr(path, make())
+        from ..io import write_rgb_image
+        write_rgb_image(path, make())
     return str(path)
 
 
@@ -257,7 +260,7 @@ def _diffuse(*v) -> dict:
 
 def _textured_light(mi, size: int, assets_dir) -> dict:
     T = mi.ScalarTransform4f
-    tex = _texture_asset(assets_dir, "checker_light_64_v1.exr", _checker_light)
+    tex = _texture_asset(assets_dir, "checker_light_64_v1.pfm", _checker_light)
     return {
         "type": "scene",
         "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 1},
@@ -302,7 +305,7 @@ def _bokeh(mi, size: int, assets_dir) -> dict:
 
 def _room(mi, size: int, assets_dir) -> dict:
     T = mi.ScalarTransform4f
-    wood = _texture_asset(assets_dir, "wood_grain_256_v1.exr", _wood_grain)
+    wood = _texture_asset(assets_dir, "wood_grain_256_v1.pfm", _wood_grain)
     white = _diffuse(0.7, 0.7, 0.7)
     return {
         "type": "scene",

@@ -20,7 +20,9 @@ the renders (12 of 400 renders of one 16x16 scene in one process, the same seed 
 with one thread), and a scene with a PLY mesh and a bitmap texture loaded with two threads after other
 renders in the same process rendered, in 2 of 10 processes, a whole different image for the same
 seed (0 of 8 loaded with one thread).  A scene with an ``envmap`` emitter is loaded with two threads:
-one deadlocks Mitsuba 3.9.1's envmap loading (its renders still use one).  Parallelism comes from the
+one deadlocks Mitsuba 3.9.1's envmap loading (its renders still use one); so does an OpenEXR
+``bitmap`` texture, so a scene file with one is loaded with two threads too, and the built-in scenes'
+textures are PFM.  Parallelism comes from the
 worker processes.  Scene files are parsed without Mitsuba's mesh-merging transforms (``load_file``
 runs them): with them, a path-traced scene with a PLY mesh rendered 3 different images for one seed
 in 4 fresh processes; without them, one.
@@ -50,7 +52,7 @@ _LABEL = re.compile(r"[^A-Za-z0-9_.-]+")
 _MI_LOCATION = re.compile(r"\[[\w.]+:\d+\]\s*")
 
 
-#: Dr.Jit threads while rendering and loading (bit-reproducible); while loading a scene with an envmap
+#: Dr.Jit threads while rendering and loading (bit-reproducible); while loading a scene with an image
 RENDER_THREADS, LOAD_THREADS, ENVMAP_LOAD_THREADS = 1, 1, 2
 
 
@@ -78,9 +80,23 @@ def load_threads(envmap: bool):
     return _threads(ENVMAP_LOAD_THREADS if envmap else LOAD_THREADS)
 
 
+#: plugins whose loading deadlocks with one Dr.Jit thread (Mitsuba 3.9.1 / Dr.Jit 1.5)
+THREADED_LOAD_PLUGINS = ("envmap",)
+
+
+def _needs_threads(props) -> bool:
+    """A parsed scene-file node whose loading deadlocks with one Dr.Jit thread: an ``envmap`` emitter,
+    or a ``bitmap`` of an OpenEXR file."""
+    name = props.plugin_name()
+    if name in THREADED_LOAD_PLUGINS:
+        return True
+    return name == "bitmap" and "filename" in props and str(props["filename"]).lower().endswith(".exr")
+
+
 def _has_envmap(d) -> bool:
-    """Does the scene dict ``d`` hold an ``envmap`` plugin (at any depth)?"""
-    return isinstance(d, dict) and (d.get("type") == "envmap" or any(_has_envmap(v) for v in d.values()))
+    """Does the scene dict ``d`` hold a plugin of :data:`THREADED_LOAD_PLUGINS` (at any depth)?"""
+    return isinstance(d, dict) and (d.get("type") in THREADED_LOAD_PLUGINS
+                                    or any(_has_envmap(v) for v in d.values()))
 
 
 @dataclass(frozen=True)
@@ -165,7 +181,7 @@ class FileScene:
             _absolute_paths(state, nodes, Path(self.path).parent)
             _set_film(nodes["film"], self.film, self.crop)
             _set_sampler(state, nodes, sampler)
-        with load_threads(any(n.props.plugin_name() == "envmap" for n in state.nodes)):
+        with load_threads(any(_needs_threads(n.props) for n in state.nodes)):
             return _instantiate(state, config, self.path)
 
 

@@ -129,8 +129,9 @@ def bumps(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
 
 
 def steps_1d(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
-    """``count`` 1D steps ``1[x < t]``, ``t`` uniform (kind ``"step1"``, params rows ``(t,)``)."""
-    t = rng.uniform(0.0, 1.0, count)
+    """``count`` 1D steps ``1[x < t]``, the levels ``t`` stratified: one uniform in each ``[i, i+1) / count``
+    (kind ``"step1"``, params rows ``(t,)``) -- a mask must serve every level, as the rank mask does."""
+    t = (np.arange(count) + rng.uniform(0.0, 1.0, count)) / count
     return Family("step1", t[:, None], t.copy(), AREA, weight)
 
 

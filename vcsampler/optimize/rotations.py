@@ -39,11 +39,15 @@ which every pixel of a row (column) sees alike and which are scored along the ro
 each trained on its own draw of integrands.  Sample counts are optimised separately: the lattice,
 its cell and hence the error table depend on ``n``.
 
-The 1D dimensions get 1D masks the same way (:func:`strata_sets`): a permutation of the ``M^2``
-levels ``u = (v + jitter) / M^2`` that rotate the stratified set ``(k + u) / n`` inside its strata,
-started from the void-and-cluster rank mask itself and trained on 1D steps and smooth waves
-(:func:`vcsampler.optimize.integrands.steps_1d`, :func:`~vcsampler.optimize.integrands.waves_1d`).
-Uniformity follows as for the rank mask: a permutation under a uniform offset gives a uniform level.
+The 1D dimensions can get 1D masks the same way (``masks_1d``, :func:`strata_sets`): a permutation of
+the ``M^2`` levels ``u = (v + jitter) / M^2`` that rotate the stratified set ``(k + u) / n`` inside its
+strata, started from the void-and-cluster rank mask itself and trained on 1D steps at stratified
+levels and smooth waves (:func:`vcsampler.optimize.integrands.steps_1d`,
+:func:`~vcsampler.optimize.integrands.waves_1d`).  Uniformity follows as for the rank mask: a
+permutation under a uniform offset gives a uniform level.  The shipped set has none: on 1D steps --
+the discrete choices of Russian roulette, lobe and light selection -- the rank mask, blue at every
+threshold by construction, stays ahead of every optimised 1D mask we trained (by 7-16 % with dense
+steps, 2x with 128 random ones), which wins only on smooth 1D integrands (1.1-2x; ``docs/rotations.md``).
 """
 from __future__ import annotations
 
@@ -96,10 +100,10 @@ class TrainingConfig:
     radius: int = 6               #: largest offset of a proposed swap, pixels
     seed: int = 0                 #: seeds the integrands, the initial void-and-cluster masks, the search
     film_latin: bool = True       #: Latin base sets for the film dimension where lattices are degenerate
-    masks_1d: int = 1             #: 1D masks per count (0: the 1D dimensions read the rank mask)
+    masks_1d: int = 0             #: 1D masks per count (0: the 1D dimensions read the rank mask)
     iterations_1d: int = 1_000_000  #: proposed swaps per 1D mask
-    steps_1d: int = 128           #: 1D steps per 1D mask
-    waves_1d: int = 32            #: smooth 1D waves per 1D mask (weighted like the bumps)
+    steps_1d: int = 256           #: 1D steps per 1D mask, at stratified levels
+    waves_1d: int = 32            #: smooth 1D waves per 1D mask
 
     def __post_init__(self):
         side = self.side
@@ -249,8 +253,7 @@ def strata_sets(n: int, side: int) -> np.ndarray:
 
 def _optimize_mask_1d(n: int, j: int, cfg: TrainingConfig):
     rng = np.random.default_rng([cfg.seed, n, j, 0x1D])
-    fams = [f for f in (integrands.steps_1d(cfg.steps_1d, rng),
-                        integrands.waves_1d(cfg.waves_1d, rng, cfg.bump_weight)) if len(f)]
+    fams = [f for f in (integrands.steps_1d(cfg.steps_1d, rng), integrands.waves_1d(cfg.waves_1d, rng)) if len(f)]
     sets = strata_sets(n, cfg.side)
     table = np.concatenate([integrands.error_table(sets, f) for f in fams], axis=1)
     from ..masks import cached_mask  # the starting point: the void-and-cluster mask itself
