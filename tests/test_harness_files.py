@@ -253,3 +253,80 @@ def test_eval_on_a_scene_file_end_to_end(mi_variant, tmp_path):
          if r["scene"] == "two_lights"}
     b = {(r["sampler"], r["spp"], r["seed"]): r["mse"] for r in csv.DictReader(open(out2 / "measurements.csv"))}
     assert a == b
+
+
+# --------------------------------------------------------------------------------------------------
+# scene files whose sensor has no <sampler> (the harness adds one): each run in a fresh process, so
+# that a crash fails the test instead of killing pytest
+
+NO_SAMPLER_FILM = '<film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="16"/></film>'
+_NO_SAMPLER = """
+import sys
+from pathlib import Path
+import numpy as np
+import vcsampler, mitsuba as mi
+vcsampler.variant()
+from vcsampler.harness import entries, references, sources
+for path in sys.argv[1:]:
+    fs = sources.prepare_file(sources.SceneSpec(path), 16, mi.variant())
+    twin = sources.prepare_file(sources.SceneSpec(str(Path(path).with_suffix(".with.xml"))), 16, mi.variant())
+    ref, _ = references.render_batch(fs, "multijitter", 8, 2, 0, None)   # the reference's path
+    w, h = fs.resolution
+    assert ref.shape == (h, w, 3) and np.isfinite(ref).all(), ref.shape
+    for entry, spp in (("independent", 2), ("vcsampler", 4), ("stratified", 4)):
+        imgs = []
+        for src in (fs, twin):
+            sc = src.load(entries.sampler_dict(entry, spp))               # the renders' path
+            s = sc.sensors()[0]
+            assert s.sampler().sample_count() == spp and list(s.film().size()) == [w, h], (entry, s.film().size())
+            with sources.render_threads():
+                imgs.append(np.array(mi.render(sc, spp=spp, seed=1)))
+        # the sampler the harness adds renders what the same sampler written into the file does
+        assert imgs[0].tobytes() == imgs[1].tobytes(), (path, entry)
+    print("ok", Path(path).name, len(sources._parse(path, ())[0].nodes), w, h, s.film().rfilter().class_name())
+"""
+
+
+def _no_sampler_scene(folder: Path, name: str, shapes: int, film: str = NO_SAMPLER_FILM) -> Path:
+    """A scene file whose sensor has no sampler, with ``shapes`` shapes: 5 + ``shapes`` parsed nodes
+    (so 3 and 11 fill the node vector to 8 and 16, where appending the sampler node reallocates it);
+    beside it ``NAME.with.xml``, the same with ``<sampler type="independent"/>`` in the sensor."""
+    kinds = ("rectangle", "sphere", "disk")
+    body = "".join(f'<shape type="{kinds[i % 3]}"><transform name="to_world"><translate x="{i % 4 - 1.5}"/>'
+                   '<scale value="0.5"/></transform></shape>' for i in range(shapes))
+    sensor = ('<sensor type="perspective"><float name="fov" value="40"/><transform name="to_world">'
+              '<lookat origin="0,0,3" target="0,0,0" up="0,1,0"/></transform>{}' + film + '</sensor>')
+    for suffix, sampler in ((".xml", ""), (".with.xml", '<sampler type="independent"/>')):
+        (folder / f"{name}{suffix}").write_text(_xml('<integrator type="direct"/>' + sensor.format(sampler) + body +
+                                                     '<emitter type="constant"/>'))
+    return folder / f"{name}.xml"
+
+
+def test_scene_files_without_a_sampler_load_and_render(mi_variant, tmp_path):
+    """The sensor's sampler node is added by the harness: 5 to 16 nodes (two of them fill the node
+    vector, so the append reallocates it: a segfault before), a film without width and height, one
+    with an ``rfilter`` -- loaded and rendered like the same file with the sampler written in."""
+    files = [_no_sampler_scene(tmp_path, f"shapes{k}", k) for k in (0, 1, 3, 11)]
+    files.append(_no_sampler_scene(tmp_path, "default_film", 3, film='<film type="hdrfilm"/>'))
+    files.append(_no_sampler_scene(tmp_path, "box_filter", 3, film=NO_SAMPLER_FILM.replace(
+        "</film>", '<rfilter type="box"/></film>')))
+    res = subprocess.run([sys.executable, "-c", _NO_SAMPLER, *map(str, files)], capture_output=True, text=True,
+                         timeout=300, cwd=tmp_path)
+    assert res.returncode == 0, (res.returncode, res.stderr[-3000:])
+    got = [ln.split()[1:] for ln in res.stdout.splitlines() if ln.startswith("ok ")]
+    assert [g[0] for g in got] == [f.name for f in files]
+    assert {int(g[1]) for g in got} >= {8, 16}  # the counts that reallocate on an append
+    assert [g[2:] for g in got[-2:]] == [["16", "12", "GaussianFilter"], ["16", "8", "BoxFilter"]]  # 768x576
+
+
+def test_eval_on_a_scene_file_without_a_sampler(mi_variant, tmp_path):
+    """``vcsampler eval --quick --scene`` on a file without a <sampler>, in a fresh process: a report."""
+    scene = _no_sampler_scene(tmp_path, "bare", 3)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "vcsampler", "eval", "--quick", "--scene", str(scene), "--size", "16", "8",
+           "--samplers", "independent,vcsampler", "--spp", "1", "--seeds", "1", "--ref-spp", "16",
+           "--ref-batches", "2", "-j", "1", "--no-progress", "--no-battery", "--no-denoise", "-o", str(out)]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert res.returncode == 0, (res.returncode, res.stderr[-3000:])
+    assert "## Scene `bare`" in (out / "report.md").read_text()
+    assert len((out / "measurements.csv").read_text().splitlines()) == 1 + 2

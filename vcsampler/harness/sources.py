@@ -47,7 +47,9 @@ from pathlib import Path
 from . import entries, scenes
 
 #: bump when the way a scene file is turned into a render changes: part of every file scene's key
-FILE_FORMAT_VERSION = 1
+#: (2: the sampler node added to a sensor without one; before, a file whose node list the append
+#: reallocated crashed or could render with the file's default sampler under the right key)
+FILE_FORMAT_VERSION = 2
 _LABEL = re.compile(r"[^A-Za-z0-9_.-]+")
 _MI_LOCATION = re.compile(r"\[[\w.]+:\d+\]\s*")
 
@@ -178,8 +180,8 @@ class FileScene:
     def load(self, sampler: dict, assets_dir=None):
         with load_threads(False):
             state, config, nodes = _parse(self.path, self.params)
-            _absolute_paths(state, nodes, Path(self.path).parent)
-            _set_film(nodes["film"], self.film, self.crop)
+            _absolute_paths(state, Path(self.path).parent)
+            _set_film(state.nodes[nodes["film"]], self.film, self.crop)
             _set_sampler(state, nodes, sampler)
         with load_threads(any(_needs_threads(n.props) for n in state.nodes)):
             return _instantiate(state, config, self.path)
@@ -232,24 +234,31 @@ def _refs(props) -> list[int]:
 
 
 def _structure(state, path) -> dict:
-    """The first sensor, its film and sampler nodes; ValueError when a part the harness needs is missing."""
+    """Indices in ``state.nodes`` of the first sensor, its film and its sampler (None without one);
+    ValueError when a part the harness needs is missing.
+
+    Indices, not nodes: a ``SceneNode`` (and its ``props``) taken from ``state.nodes`` is a view into
+    the C++ ``std::vector``, and appending a node can reallocate it, leaving every view taken before
+    pointing at freed memory (a scene file without a ``<sampler>`` crashed the worker so: segfault).
+    Take a node with ``state.nodes[i]`` where it is used, after any append.
+    """
     import mitsuba as mi
-    nodes = list(state.nodes)
-    sensors = [n for n in nodes if n.type == mi.ObjectType.Sensor]
+    types = [n.type for n in state.nodes]
+    sensors = [i for i, t in enumerate(types) if t == mi.ObjectType.Sensor]
     if not sensors:
         raise ValueError(f"scene file {path}: no <sensor> (the harness renders the first sensor)")
-    if not any(n.type == mi.ObjectType.Integrator for n in nodes):
+    if mi.ObjectType.Integrator not in types:
         raise ValueError(f"scene file {path}: no <integrator> (say which one, e.g. <integrator type=\"path\"/>)")
     sensor = sensors[0]
-    children = [state.nodes[i] for i in _refs(sensor.props)]
-    films = [n for n in children if n.type == mi.ObjectType.Film]
+    children = _refs(state.nodes[sensor].props)
+    films = [i for i in children if types[i] == mi.ObjectType.Film]
     if not films:
         raise ValueError(f"scene file {path}: the sensor has no <film> (add <film type=\"hdrfilm\"> with "
                          "width and height)")
-    if films[0].props.plugin_name() != "hdrfilm":
-        raise ValueError(f"scene file {path}: the film must be an hdrfilm (RGB), got "
-                         f"{films[0].props.plugin_name()!r}")
-    samplers = [n for n in children if n.type == mi.ObjectType.Sampler]
+    film = state.nodes[films[0]].props.plugin_name()
+    if film != "hdrfilm":
+        raise ValueError(f"scene file {path}: the film must be an hdrfilm (RGB), got {film!r}")
+    samplers = [i for i in children if types[i] == mi.ObjectType.Sampler]
     return {"sensor": sensor, "film": films[0], "sampler": samplers[0] if samplers else None}
 
 
@@ -278,7 +287,7 @@ def _loaded_files(state, path) -> list[Path]:
     return out
 
 
-def _absolute_paths(state, nodes, folder: Path) -> None:
+def _absolute_paths(state, folder: Path) -> None:
     for node, k in _file_props(state):
         node.props[k] = str((folder / node.props[k]).resolve())
 
@@ -301,23 +310,30 @@ def _set_film(film_node, film: tuple, crop: tuple | None) -> None:
 
 
 def _set_sampler(state, nodes, sampler: dict) -> None:
+    """Make the plugin dict ``sampler`` the sampler of the sensor ``nodes["sensor"]`` (indices of
+    :func:`_structure`): it replaces the sensor's sampler node, or is appended as a new node that the
+    sensor references."""
     import mitsuba as mi
     import mitsuba.parser as mp
     props = mi.Properties(sampler["type"])
     for k, v in sampler.items():
         if k != "type":
             props[k] = v
-    node = nodes["sampler"]
-    if node is not None:
+    if nodes["sampler"] is not None:
+        node = state.nodes[nodes["sampler"]]
         props.set_id(node.props.id())
         node.props = props
         return
+    sensor = state.nodes[nodes["sensor"]]
     node = mp.SceneNode()
     node.type = mi.ObjectType.Sampler
+    node.file_index, node.offset = sensor.file_index, sensor.offset  # errors point at the sensor
     node.props = props
+    del sensor  # a view into state.nodes: the append below may free what it points at
     state.nodes.append(node)
-    sensor = nodes["sensor"].props
-    sensor[f"_arg_{len(sensor.keys())}_sampler"] = mi.Properties.ResolvedReference(len(state.nodes) - 1)
+    sensor = state.nodes[nodes["sensor"]].props
+    key = next(k for k in (f"_arg_{i}_sampler" for i in range(len(sensor.keys()) + 1)) if k not in sensor)
+    sensor[key] = mi.Properties.ResolvedReference(len(state.nodes) - 1)
 
 
 def _instantiate(state, config, path):
@@ -365,7 +381,7 @@ def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = N
     if spec.film is not None:
         w, h = (scenes.check_size(int(v)) for v in spec.film)
     else:
-        w0, h0 = _film_size(nodes["film"])
+        w0, h0 = _film_size(state.nodes[nodes["film"]])
         w = scenes.check_size(size)
         h = scenes.check_size(max(scenes.MIN_SIZE, min(scenes.MAX_SIZE, round(w * h0 / w0))))
     crop = _check_crop(spec.crop, (w, h))
