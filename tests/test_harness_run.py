@@ -59,6 +59,13 @@ def test_code_tag_keys_the_cache(mi_variant, tmp_path):
     assert {"optimize/rotations.py", "masks/generate.py", "samplers/base.py"} <= closure
     assert "optimize/rotations.py" not in {f.relative_to(pkg).as_posix() for f in
                                            entries._package_closure(pkg / "samplers" / "zsobol.py", pkg)}
+    # code, not docstrings
+    m1, m2 = tmp_path / "m1.py", tmp_path / "m2.py"
+    m1.write_text('"""One."""\ndef f():\n    """Doc."""\n    return 1  # note\n')
+    m2.write_text('"""Two."""\ndef f():\n    """Other doc."""\n    return 1\n')
+    assert entries._code_bytes(m1) == entries._code_bytes(m2)
+    m2.write_text('"""Two."""\ndef f():\n    return 2\n')
+    assert entries._code_bytes(m1) != entries._code_bytes(m2)
     # a file named by an option is part of the key, by content
     a, b = tmp_path / "a.npz", tmp_path / "b.npz"
     a.write_bytes(b"one")

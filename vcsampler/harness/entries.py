@@ -90,9 +90,10 @@ def _package_closure(start: Path, pkg: Path) -> list[Path]:
 def code_tag(spec: str) -> str:
     """A short tag of the code that renders entry ``spec``, part of the render cache key, so that a
     changed plugin never reuses stale renders: ``mi<version>`` for Mitsuba's samplers; for the
-    project's plugins, a hash of every package module the plugin's module imports (directly or not),
-    of the shipped rotation masks when it reads them, and of the content of any file an option names
-    (``rotation_masks=FILE``, ``mask=FILE``).  A change to one plugin leaves the others' renders valid."""
+    project's plugins, a hash of every package module the plugin's module imports (directly or not;
+    their code, not their docstrings), of the shipped rotation masks when it reads them, and of the
+    content of any file an option names (``rotation_masks=FILE``, ``mask=FILE``).  A change to one
+    plugin leaves the others' renders valid."""
     import hashlib
 
     import mitsuba as mi
@@ -108,8 +109,23 @@ def code_tag(spec: str) -> str:
     h = hashlib.sha1()
     for f in files:
         h.update(str(f.relative_to(pkg) if pkg in f.parents else f.name).encode())
-        h.update(f.read_bytes())
+        h.update(_code_bytes(f))
     return f"{tag}-{h.hexdigest()[:10]}"
+
+
+def _code_bytes(path: Path) -> bytes:
+    """What of a file can change a render: a Python module's syntax tree without docstrings and
+    comments (a documentation edit keeps the cache), any other file's bytes."""
+    if path.suffix != ".py":
+        return path.read_bytes()
+    import ast
+    tree = ast.parse(path.read_text())
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(body, list) and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str)):
+            body[0] = ast.Pass()
+    return ast.dump(tree).encode()
 
 
 def load_scene(d: dict):

@@ -44,10 +44,11 @@ the ``M^2`` levels ``u = (v + jitter) / M^2`` that rotate the stratified set ``(
 strata, started from the void-and-cluster rank mask itself and trained on 1D steps at stratified
 levels and smooth waves (:func:`vcsampler.optimize.integrands.steps_1d`,
 :func:`~vcsampler.optimize.integrands.waves_1d`).  Uniformity follows as for the rank mask: a
-permutation under a uniform offset gives a uniform level.  The shipped set has none: on 1D steps --
-the discrete choices of Russian roulette, lobe and light selection -- the rank mask, blue at every
-threshold by construction, stays ahead of every optimised 1D mask we trained (by 7-16 % with dense
-steps, 2x with 128 random ones), which wins only on smooth 1D integrands (1.1-2x; ``docs/rotations.md``).
+permutation under a uniform offset gives a uniform level.  The shipped set has none: on held-out 1D
+steps -- the discrete choices of Russian roulette, lobe and light selection -- the rank mask, blue at
+every threshold by construction, keeps a 7-15 % lower blurred error than the optimised 1D masks (6-8 %
+even when they train on steps alone), which win by 1.2-2.6x on smooth 1D integrands only
+(``eval/one_d_masks.py``; ``docs/rotations.md``).
 """
 from __future__ import annotations
 
