@@ -125,7 +125,7 @@ def main(argv=None) -> int:
                 p, b = (np.array(v) for v in res[fam])
                 rel = np.sqrt((p.std(ddof=1) / p.mean()) ** 2 / len(p) + (p0.std(ddof=1) / p0.mean()) ** 2 / len(p0))
                 rp, rb = p0.mean() / p.mean(), b0.mean() / b.mean()
-                row.append(f"{rp:.2f} / {rb:.2f} / {rb / rp:.2f} (+-{100 * rel:.0f}%)")
+                row.append(f"{rp:.2f} / {rb:.2f} / {rb / rp:.2f} (+-{100 * rel:.1f}%)")
             print(f"| {spec} | " + " | ".join(row) + " |")
         print()
     return 0
