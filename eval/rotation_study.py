@@ -9,7 +9,8 @@ with the shipped configuration except for the one change):
 * ``per-pair``       -- mask 0 trained for the film position (plus row and column image edges);
 * ``filter 2 px``    -- as shipped, but the energy's Gaussian is 2 px instead of 1;
 * ``shipped``        -- the default: per-pair masks and Latin base sets for the film where lattices are
-  degenerate (4 and 6 spp);
+  degenerate (4 and 6 spp); dimensions past the four masks reuse masks 1-3 under their own offsets;
+* ``rank mask past 4`` -- as shipped, but dimensions from 4 on read the rank mask (the 0.1 scheme);
 * ``net``            -- ``pattern=net``: the rank mask with the (0,m,2)-net base set;
 
 plus ``zsobol`` and ``ldsampler`` for reference.  Runs ``vcsampler eval`` on every harness scene and
@@ -35,6 +36,7 @@ VARIANTS = {  # label -> (TrainingConfig changes or None, extra plugin options)
     "per-pair": ({"film_latin": False}, ""),
     "filter 2 px": ({"sigma": 2.0}, ""),
     "shipped": (None, ""),
+    "rank mask past 4": (None, "optimized_dimensions=4"),
     "net": (None, "pattern=net"),
 }
 REFERENCE = "rank mask"

@@ -14,7 +14,8 @@ SAMPLERS = ["vcsampler", "bestcandidate", "zsobol"]
 def _sampler(mi, name, spp, w=1, h=1, **extra):
     d = {"type": name, "sample_count": spp, "film_width": w, "film_height": h}
     d.update({k: v for k, v in extra.items()
-              if name == "vcsampler" or k not in ("mask_size", "mask", "pattern", "sigma", "rotations")})
+              if name == "vcsampler" or k not in ("mask_size", "mask", "pattern", "sigma", "rotations",
+                                                  "optimized_dimensions")})
     return mi.load_dict(d)
 
 
@@ -462,6 +463,14 @@ def test_rotations_optimized_fallback_and_file(mi, vs, tmp_path):
     s = _sampler(mi, "vcsampler", 2, 4, 4, rotation_masks=str(path))
     assert s.optimized_masks().side == 16
     assert "optimized 2x16^2" in str(s)
+    # optimized_dimensions=2: dimensions 0 and 1 as by default, dimension 2 as the rank-mask scheme
+    opt = _sampler(mi, "vcsampler", 16, 8, 8)
+    old = _sampler(mi, "vcsampler", 16, 8, 8, rotations="mask")
+    cut = _sampler(mi, "vcsampler", 16, 8, 8, optimized_dimensions=2)
+    for d, like in ((0, opt), (1, opt), (2, old), (5, old)):
+        assert all(np.array_equal(a, b) for a, b in zip(cut.values_2d(x, y, 3, d), like.values_2d(x, y, 3, d)))
+    with pytest.raises(Exception, match="optimized_dimensions"):
+        _sampler(mi, "vcsampler", 4, optimized_dimensions=-1)
     with pytest.raises(Exception, match="rotations"):
         _sampler(mi, "vcsampler", 4, rotations="sobol")
     with pytest.raises(Exception, match="does not exist"):

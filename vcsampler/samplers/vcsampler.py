@@ -27,6 +27,11 @@
    - string
    - the shipped set
    - rotation-mask file from ``vcsampler optimize``, relative to the scene file
+ * - ``optimized_dimensions``
+   - int >= 0
+   - 0
+   - with optimised rotations: the dimensions ``d >= optimized_dimensions`` read the rank mask instead
+     (0: every dimension reads the optimised masks, later ones reusing masks 1-3)
  * - ``mask``
    - string
    - --
@@ -204,6 +209,7 @@ class Parameters:
     mask: RankMask
     rotations: Rotations = DEFAULT_ROTATIONS
     rotation_set: object = None   # a vcsampler.optimize.RotationSet (None: rotations = mask)
+    optimized_dimensions: int = 0  # dimensions from this one on read the rank mask (0: none do)
 
 
 # ---- the arithmetic (numpy or Dr.Jit through `ops`) -----------------------------------------------
@@ -342,8 +348,9 @@ class Values:
     fixed-point value(s) of dimension ``dim`` for :class:`Lanes`.
     """
 
-    def __init__(self, ops, rotation: MaskRotation, n: int, pattern: Pattern, optimized=None):
+    def __init__(self, ops, rotation: MaskRotation, n: int, pattern: Pattern, optimized=None, limit: int = 0):
         self.ops, self.rotation, self.n, self.pattern = ops, rotation, n, pattern
+        self.limit = int(limit)
         self.optimized = OptimizedRotation(ops, optimized) if optimized is not None else None
         # 1D dimensions: the optimised 1D mask of the count when the set has one, else the rank mask
         self.rotation_1d = None
@@ -397,6 +404,10 @@ class Values:
         key = dimension_key(lanes.rkey, dim)
         if self.optimized is not None:
             ux, uy = self.optimized(key, dim, lanes.rx, lanes.ry)
+            if self.limit:  # later dimensions: the rank mask (property optimized_dimensions)
+                rank = dim >= self.limit
+                ux = ops.select(rank, self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey), ux)
+                uy = ops.select(rank, self.rotation(key, hashing.SALT_B, lanes.mx, lanes.my, lanes.pixkey), uy)
         else:
             ux = self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey)
             uy = self.rotation(key, hashing.SALT_B, lanes.mx, lanes.my, lanes.pixkey)
@@ -460,7 +471,8 @@ class VCSampler(ScreenSampler):
             from ..optimize import default_rotations, load_rotations
             rpath = props.get("rotation_masks")
             rset = load_rotations(cls._resolve(rpath)) if rpath else default_rotations()
-        return Parameters(screen, pattern, mask, rotations, rset)
+        limit = props.integer("optimized_dimensions", 0, minimum=0)
+        return Parameters(screen, pattern, mask, rotations, rset, limit)
 
     @classmethod
     def _resolve(cls, path) -> str:
@@ -475,6 +487,7 @@ class VCSampler(ScreenSampler):
         self.mask = params.mask
         self.rotations = params.rotations
         self.rotation_set = params.rotation_set
+        self.optimized_dimensions = params.optimized_dimensions
         self._rside = self.rotation_set.config.side if self.rotation_set is not None else 1
         rows, cols = self.mask.shape
         self._rotation = MaskRotation(self._ops, rotation_table(self.mask.ranks), rows, cols)
@@ -489,7 +502,8 @@ class VCSampler(ScreenSampler):
         return self.rotation_set.get(self._spp)
 
     def _on_sample_count(self):
-        self._tables.values = Values(self._ops, self._rotation, self._spp, self.pattern, self.optimized_masks())
+        self._tables.values = Values(self._ops, self._rotation, self._spp, self.pattern, self.optimized_masks(),
+                                     self.optimized_dimensions)
 
     def _seed_pixels(self, lx, ly):
         rows, cols = self.mask.shape
