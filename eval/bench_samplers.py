@@ -34,7 +34,9 @@ def main(argv=None) -> int:
     ap.add_argument("--warmup", type=int, default=2)
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--spp", type=int, default=64)
-    ap.add_argument("--samplers", default="independent,vcsampler,bestcandidate,zsobol")
+    ap.add_argument("--samplers", default="independent,vcsampler,vcsampler:rotations=mask,bestcandidate,zsobol",
+                    help="samplers (name[:key=value,...], space separated or a JSON array; render-time table only "
+                         "takes options)")
     ap.add_argument("--integrator", default="path")
     ap.add_argument("--variant", default=None, help="Mitsuba variant (default: vcsampler.variant())")
     ap.add_argument("--scalar", action="store_true", help="--variant scalar_rgb --size 64 --spp 4")
@@ -51,7 +53,9 @@ def main(argv=None) -> int:
     variant = vcsampler.variant(args.variant)
     import vcsampler.samplers as vs
     available = set(vs.register()) | {"independent"}
-    names = [n for n in args.samplers.split(",") if n in available]
+    from vcsampler.samplers.spec import parse_sampler, parse_samplers
+    specs = [sp for sp in parse_samplers(args.samplers) if parse_sampler(sp)[0] in available]
+    names = list(dict.fromkeys(parse_sampler(sp)[0] for sp in specs))
 
     if args.blue_noise:
         return blue_noise(mi, dr, names)
@@ -59,14 +63,16 @@ def main(argv=None) -> int:
         return sampling_only(mi, dr, names, args)
 
     scenes = {}
-    for name in names:
+    for name in specs:
         d = mi.cornell_box()
         d["integrator"] = {"type": args.integrator}
         d["sensor"]["film"]["width"] = args.size
         d["sensor"]["film"]["height"] = args.size
-        d["sensor"]["sampler"] = {"type": name, "sample_count": args.spp}
+        plugin, opts = parse_sampler(name)
+        d["sensor"]["sampler"] = {"type": plugin, "sample_count": args.spp, **opts}
         scenes[name] = vs.load_dict(d)
 
+    names = specs  # the render-time table: one row per spec
     times = {n: [] for n in names}
     cpu = {n: [] for n in names}
     for r in range(args.warmup + args.rounds):
@@ -86,12 +92,12 @@ def main(argv=None) -> int:
           f"{args.rounds} interleaved rounds after {args.warmup} warm-up")
     ref = statistics.median(times["independent"]) if "independent" in times else None
     cref = statistics.median(cpu["independent"]) if "independent" in cpu else None
-    print(f"{'sampler':<15}{'wall med s':>11}{'wall min s':>11}{'ratio':>8}{'cpu med s':>11}{'cpu ratio':>10}")
+    print(f"{'sampler':<26}{'wall med s':>11}{'wall min s':>11}{'ratio':>8}{'cpu med s':>11}{'cpu ratio':>10}")
     for name in names:
         med, cmed = statistics.median(times[name]), statistics.median(cpu[name])
         ratio = f"{med / ref:8.3f}" if ref else "       -"
         cratio = f"{cmed / cref:10.3f}" if cref else "         -"
-        print(f"{name:<15}{med:11.4f}{min(times[name]):11.4f}{ratio}{cmed:11.3f}{cratio}")
+        print(f"{name:<26}{med:11.4f}{min(times[name]):11.4f}{ratio}{cmed:11.3f}{cratio}")
     return 0
 
 

@@ -303,3 +303,8 @@ def test_optimized_rotation_is_uniform_and_reads_the_mask():
     chi2 = ((counts - 16.0) ** 2 / 16.0).sum()
     assert 4095 - 450 < chi2 < 4095 + 450, chi2
     assert rot.mask_index(np.uint32(0)) == 0 and rot.mask_index(np.uint32(4)) == 1
+    # the jitter under the cell: uniform (Kolmogorov-Smirnov against U[0, 1), 65536 keys, alpha 1e-3)
+    from scipy import stats
+    for u in (u1, u2):
+        frac = (u & np.uint32((1 << 26) - 1)).astype(np.float64) / (1 << 26)
+        assert stats.kstest(frac, "uniform").pvalue > 1e-3

@@ -312,7 +312,8 @@ class OptimizedRotation:
     Dimension 0 (Mitsuba's film position) reads mask 0, a later dimension ``d`` mask
     ``1 + (d - 1) mod (K - 1)``; each under a toroidal offset hashed from (seed, dimension, round), so
     dimensions sharing a mask are decorrelated.  The value ``v`` of the pixel is the grid cell
-    ``(v >> log2 M, v & (M - 1))``; the bits below it are a uniform jitter from two further hashes.
+    ``(v >> log2 M, v & (M - 1))``; the bits below it are a uniform jitter: for ``u1`` the bits of the
+    offset's hash that the offset did not use, for ``u2`` a second hash.
     With the offset and jitter uniform and the mask a permutation, ``(u1, u2)`` is exactly uniform on
     ``[0, 1)^2`` (proof: :mod:`vcsampler.optimize.rotations`).
     """
@@ -336,9 +337,12 @@ class OptimizedRotation:
         sx = (rx + (h & (M - 1))) & (M - 1)
         sy = (ry + ((h >> 16) & (M - 1))) & (M - 1)
         v = self.ops.gather(self.table, self.mask_index(dim) * (M * M) + sy * M + sx)
-        j1 = hashing.mix32(key ^ hashing.SALT_B) >> b
-        j2 = hashing.mix32(key ^ hashing.SALT_E) >> b
-        return ((v >> b) << (32 - b)) | j1, ((v & (M - 1)) << (32 - b)) | j2
+        # the jitter below the value's cell, independent of the offset: for u1 the 32 - 2b bits of h the
+        # offset did not use (bits b..15 and 16+b..31), put right under the cell's b bits -- at least the
+        # 24 - b a float sample resolves, for M <= 256; for u2 a second hash
+        free = ((h >> b) & ((1 << (16 - b)) - 1)) | ((h >> (16 + b)) << (16 - b))
+        j2 = hashing.mix32(key ^ hashing.SALT_B) >> b
+        return ((v >> b) << (32 - b)) | (free << b), ((v & (M - 1)) << (32 - b)) | j2
 
 
 class Values:
@@ -511,14 +515,20 @@ class VCSampler(ScreenSampler):
         self._mx = (lx + (g.origin_x % cols)) % cols
         self._my = (ly + (g.origin_y % rows)) % rows
         m = self._rside
-        self._rx = (lx + (g.origin_x % m)) & (m - 1)
-        self._ry = (ly + (g.origin_y % m)) & (m - 1)
+        # pixel coordinates modulo the rotation masks' side: derived from (mx, my) when the rank mask's
+        # sides are multiples of it (the default, 128 and 64: no further per-lane state), else kept
+        self._derive_r = cols % m == 0 and rows % m == 0
+        if not self._derive_r:
+            self._rx = (lx + (g.origin_x % m)) & (m - 1)
+            self._ry = (ly + (g.origin_y % m)) & (m - 1)
 
     def _extra_state(self):
-        return (self._mx, self._my, self._rx, self._ry)
+        return (self._mx, self._my) if self._derive_r else (self._mx, self._my, self._rx, self._ry)
 
     def _lanes(self) -> Lanes:
-        return Lanes(self._rkey, self._sample_index(), self._mx, self._my, self._pixkey, self._rx, self._ry)
+        m = self._rside
+        rx, ry = ((self._mx & (m - 1), self._my & (m - 1)) if self._derive_r else (self._rx, self._ry))
+        return Lanes(self._rkey, self._sample_index(), self._mx, self._my, self._pixkey, rx, ry)
 
     def _sample_1d(self):
         return self._tables.values.value_1d(self._lanes(), self._next_dim())
