@@ -308,3 +308,23 @@ def test_optimized_rotation_is_uniform_and_reads_the_mask():
     for u in (u1, u2):
         frac = (u & np.uint32((1 << 26) - 1)).astype(np.float64) / (1 << 26)
         assert stats.kstest(frac, "uniform").pvalue > 1e-3
+
+
+# ---- the command line ----------------------------------------------------------------------------------
+
+def test_optimize_command(tmp_path, capsys):
+    from vcsampler.cli import main
+    from vcsampler.cli.optimize import parse_counts
+    assert parse_counts("1-3,8") == [1, 2, 3, 8]
+    out = tmp_path / "r.npz"
+    assert main(["optimize", "-o", str(out), "--counts", "2,3", "--side", "16", "--masks", "2",
+                 "--iterations", "1000", "-j", "1", "--no-progress"]) == 0
+    rset = load_rotations(out)
+    assert rset.counts == (2, 3) and rset.get(2).values.shape == (2, 16, 16)
+    assert "wrote" in capsys.readouterr().out
+    for args, word in ((["--counts", "2-x"], "--counts"), (["--side", "12"], "side"), (["-o", str(tmp_path / "r.txt")],
+                       "--output"), (["--masks", "0"], "masks"), (["--counts", "5000"], "sample count")):
+        argv = ["optimize", "-o", str(tmp_path / "bad.npz"), "--side", "16", "--iterations", "10", *args]
+        assert main(argv) == 2
+        assert word in capsys.readouterr().err
+        assert not (tmp_path / "bad.npz").exists()
