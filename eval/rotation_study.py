@@ -7,9 +7,12 @@ with the shipped configuration except for the one change):
 * ``joint``          -- jointly optimised 2D masks, every mask trained alike (no image-row/column
   edges for the film mask), lattices everywhere;
 * ``per-pair``       -- mask 0 trained for the film position (plus row and column image edges);
+* ``latin film``     -- + Latin base sets for the film where lattices are degenerate (4 and 6 spp);
+* ``shipped``        -- the default: + searched (0,m,2)-nets for the film at the powers of two where
+  they integrate edges better than the lattice, digitally shifted inside their boxes; dimensions
+  past the four masks reuse masks 1-3 under their own offsets;
+* ``nets everywhere`` -- as shipped, but every 2D dimension moves the net;
 * ``filter 2 px``    -- as shipped, but the energy's Gaussian is 2 px instead of 1;
-* ``shipped``        -- the default: per-pair masks and Latin base sets for the film where lattices are
-  degenerate (4 and 6 spp); dimensions past the four masks reuse masks 1-3 under their own offsets;
 * ``rank mask past 4`` -- as shipped, but dimensions from 4 on read the rank mask (the 0.1 scheme);
 * ``net``            -- ``pattern=net``: the rank mask with the (0,m,2)-net base set;
 
@@ -32,10 +35,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 VARIANTS = {  # label -> (TrainingConfig changes or None, extra plugin options)
     "rank mask": (None, "rotations=mask"),
-    "joint": ({"axis_steps": 0, "film_latin": False}, ""),
-    "per-pair": ({"film_latin": False}, ""),
-    "filter 2 px": ({"sigma": 2.0}, ""),
+    "joint": ({"axis_steps": 0, "film_latin": False, "nets": "none"}, ""),
+    "per-pair": ({"film_latin": False, "nets": "none"}, ""),
+    "latin film": ({"nets": "none"}, ""),
     "shipped": (None, ""),
+    "nets everywhere": ({"nets": "all"}, ""),
+    "filter 2 px": ({"sigma": 2.0}, ""),
     "rank mask past 4": (None, "optimized_dimensions=4"),
     "net": (None, "pattern=net"),
 }

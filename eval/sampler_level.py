@@ -5,11 +5,17 @@ integrator would (``vcsampler.check.draw``); every pixel then integrates the *sa
 so the per-pixel error image shows how the sampler distributes error over the screen.  Integrands
 (none of them used to train the rotation masks: other seeds):
 
-* ``edges 0-1`` / ``edges 2-3`` -- 192 random Heavisides on dimension pair 0-1 (the film position in
+* ``edges 0-1`` / ``edges 2-3`` -- 512 random Heavisides on dimension pair 0-1 (the film position in
   Mitsuba) and on pair 2-3 (the first shading pair);
-* ``bumps 2-3`` -- 64 smooth Gaussian bumps on pair 2-3;
-* ``products`` -- 96 products ``f(x0, x1) g(x2, x3)`` of an edge on each pair (the pairing of the two
+* ``bumps 2-3`` -- 128 smooth Gaussian bumps on pair 2-3;
+* ``boxes 2-3`` -- 256 random axis-aligned rectangles ``[x0, x1) x [y0, y1)`` on pair 2-3: what the
+  separable warps of a renderer (piecewise-constant 2D distributions, environment-map importance
+  sampling) make of a region of their domain;
+* ``products`` -- 192 products ``f(x0, x1) g(x2, x3)`` of an edge on each pair (the pairing of the two
   pairs' samples inside a pixel matters: cross-pair structure).
+
+(Hundreds of edges: the error of one edge depends strongly on its direction, and with 192 of them the
+ratios between two samplers moved by up to 10 % from one draw to another.)
 
 Printed per integrand family and sample count, for every sampler, ratios over ``independent`` at the
 same count (higher is better):
@@ -40,9 +46,11 @@ SIZE = 64
 def families(seed: int = 20261215):
     from vcsampler.optimize import integrands
     rng = np.random.default_rng(seed)
-    return {"edges 0-1": (0, integrands.edges(192, rng)), "edges 2-3": (1, integrands.edges(192, rng)),
-            "bumps 2-3": (1, integrands.bumps(64, rng)),
-            "products": (None, (integrands.edges(96, rng), integrands.edges(96, rng)))}
+    lo, hi = np.sort(rng.random((2, 256, 2)), axis=0)
+    boxes = np.stack([lo[:, 0], hi[:, 0], lo[:, 1], hi[:, 1]], axis=1)  # (x0, x1, y0, y1)
+    return {"edges 0-1": (0, integrands.edges(512, rng)), "edges 2-3": (1, integrands.edges(512, rng)),
+            "bumps 2-3": (1, integrands.bumps(128, rng)), "boxes 2-3": (1, boxes),
+            "products": (None, (integrands.edges(192, rng), integrands.edges(192, rng)))}
 
 
 def _indicator(samples, fam):
@@ -58,7 +66,14 @@ def errors(samples, fams):
     h, w, n, _ = samples.shape
     out = {}
     for name, (pair, fam) in fams.items():
-        if pair is not None:
+        if isinstance(fam, np.ndarray):  # axis-aligned rectangles (x0, x1, y0, y1)
+            s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
+            x, y = s[None, :, :, 0], s[None, :, :, 1]
+            b = fam[:, :, None, None]
+            inside = (x >= b[:, 0]) & (x < b[:, 1]) & (y >= b[:, 2]) & (y < b[:, 3])
+            area = (fam[:, 1] - fam[:, 0]) * (fam[:, 3] - fam[:, 2])
+            out[name] = (inside.mean(axis=2) - area[:, None]).reshape(-1, h, w)
+        elif pair is not None:
             s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
             out[name] = integrands.error_table(s, fam).T.reshape(-1, h, w).astype(np.float64)
         else:

@@ -1,4 +1,6 @@
 """The rotation-mask optimiser: integrands, the energy and its swap updates, masks, files, uniformity."""
+import json
+
 import numpy as np
 import pytest
 
@@ -176,7 +178,7 @@ def test_optimized_masks_make_held_out_errors_bluer():
     cfg = TrainingConfig(side=32, masks=1, iterations=150_000)
     masks, stats = optimize_count(4, cfg)
     rng = np.random.default_rng(1234)
-    sets = rotations.value_sets(masks.base(0), 32)  # mask 0: the film dimension's (Latin) set at 4 spp
+    sets = rotations.value_sets(masks.base(0), 32)  # mask 0: the film dimension's set at 4 spp (a net)
     for fam in (integrands.edges(96, rng), integrands.bumps(32, rng)):
         t = integrands.error_table(sets, fam)
         kinds = np.full(len(fam), anneal.AREA)
@@ -207,12 +209,14 @@ def test_one_d_masks_start_from_the_rank_mask():
 
 def test_rotation_set_file_roundtrip_and_errors(tmp_path):
     cfg = TrainingConfig(side=16, masks=2, iterations=2000, edges=8, bumps=4, axis_steps=4, masks_1d=1,
-                         iterations_1d=2000)
-    rset = rotations.optimize_rotations([1, 3], cfg)
+                         iterations_1d=2000, net_candidates=8)
+    rset = rotations.optimize_rotations([1, 3, 4], cfg)
     path = rset.save(tmp_path / "r.npz")
     back = load_rotations(path)
-    assert back.counts == (1, 3) and back.config == cfg
-    for n in (1, 3):
+    assert back.counts == (1, 3, 4) and back.config == cfg
+    f4 = back.get(4).film  # a net: points and boxes kept
+    assert f4.box == (1, 1) and np.array_equal(f4.points, rset.get(4).film.points) and f4.check_tiling()
+    for n in (1, 3, 4):
         assert np.array_equal(back.get(n).values, rset.get(n).values)
         assert np.array_equal(back.get(n).values_1d, rset.get(n).values_1d)
         assert back.get(n).values_1d.shape == (1, 16, 16)
@@ -230,6 +234,16 @@ def test_rotation_set_file_roundtrip_and_errors(tmp_path):
         RotationMasks(3, m3.values, bases.lattice_base(4), m3.shading).check()
     with pytest.raises(RotationFileError, match="1D rotation mask 0"):
         RotationMasks(3, m3.values, m3.film, m3.shading, bad[:1]).check()
+    # a file of format 2 (before nets): no boxes, read as lattice / Latin base sets
+    with np.load(path) as z:
+        old = {k: z[k] for k in z.files if "_box_" not in k}
+    old["format"] = np.array(2)
+    cfg2 = dict(json.loads(str(old["config"])))
+    cfg2.pop("nets"), cfg2.pop("net_candidates")
+    old["config"] = np.array(json.dumps(cfg2))
+    np.savez(tmp_path / "v2.npz", **old)
+    v2 = load_rotations(tmp_path / "v2.npz")
+    assert v2.config.nets == "none" and np.array_equal(v2.get(3).values, rset.get(3).values)
     np.savez(tmp_path / "foreign.npz", x=np.zeros(3))
     with pytest.raises(RotationFileError, match="not a rotation-mask file"):
         load_rotations(tmp_path / "foreign.npz")
@@ -242,7 +256,8 @@ def test_rotation_set_file_roundtrip_and_errors(tmp_path):
 
 @pytest.mark.parametrize("kw,match", [({"side": 12}, "side"), ({"masks": 0}, "masks"), ({"sigma": 0}, "sigma"),
                                       ({"iterations": -1}, "iterations"), ({"edges": 0, "bumps": 0}, "edges"),
-                                      ({"seed": -1}, "seed"), ({"radius": 64}, "radius")])
+                                      ({"seed": -1}, "seed"), ({"radius": 64}, "radius"),
+                                      ({"nets": True}, "nets"), ({"net_candidates": 0}, "net_candidates")])
 def test_training_config_checks(kw, match):
     with pytest.raises(ValueError, match=match):
         TrainingConfig(**kw)
@@ -258,25 +273,66 @@ def test_shipped_set():
 
 
 def test_base_sets():
-    """Lattices everywhere but the film dimension at the degenerate counts 4 and 6 (Latin sets); the
-    fixed-point points are exact and every base set has perfectly stratified projections."""
+    """Lattices at the other counts, with Latin film sets at 6; at 4, 8 and 16 the searched nets, one
+    point in every elementary interval of area 1/n (a (0,m,2)-net); the fixed-point points are exact and
+    every base set has perfectly stratified projections."""
     for n in (1, 2, 3, 4, 5, 6, 8, 13, 16):
         film, shading = bases.base_sets(n)
+        net = n in (4, 8, 16)
+        assert (film.box is not None) == net and shading.box is None
         assert shading.basis is not None or n == 1
-        assert (film.basis is None) == (n in (1, 4, 6))
+        assert (film.basis is None) == (n in (1, 6) or net)
+        if net:  # nets="all": the same net for every dimension
+            assert all(b.name == film.name for b in bases.base_sets(n, nets="all"))
         for b in (film, shading):
+            assert b.check_tiling()
             fx = b.fixed_points()
             assert np.array_equal(fx.astype(np.float64) / 2 ** 32, np.floor(b.points * 2 ** 32) / 2 ** 32)
             for c in (0, 1):
                 assert len(np.unique(np.floor(b.points[:, c] * n))) == n
-    assert bases.base_sets(4)[0].name == "latin 0,2,3,1"
+            if b.box is not None:
+                m = n.bit_length() - 1
+                for a in range(m + 1):
+                    cells = np.floor(b.points[:, 0] * 2 ** a) * 2 ** (m - a) + np.floor(b.points[:, 1] * 2 ** (m - a))
+                    assert len(np.unique(cells)) == n, (n, a)
+    assert bases.base_sets(6)[0].name == "latin 0,2,4,1,5,3"
+    assert bases.base_sets(4, nets="none")[0].name == "latin 0,2,3,1"
+    # deterministic: a fresh search finds the same net
+    assert np.array_equal(bases.net_base.__wrapped__(8).points, bases.base_sets(8)[0].points)
+    with pytest.raises(ValueError, match="nets"):
+        bases.base_sets(8, nets="some")
     with pytest.raises(ValueError, match="permutation"):
         bases.latin_base(4, (0, 1, 1, 2))
+    with pytest.raises(ValueError, match="power-of-two"):
+        bases.net_base(6)
     # a Latin set's values rotate it over the whole torus, a lattice's over its cell
     u = np.array([[0.25, 0.5]])
     assert np.allclose(bases.latin_base(4, (0, 2, 3, 1)).shifts(u), u)
     lat = bases.lattice_base(8)
     assert np.allclose(lat.shifts(u), u @ (np.array(lat.basis) / 8))
+
+
+def test_net_shifts_stay_in_the_box_and_tile_the_square():
+    """A net's rotation values are digital shifts inside its 2^-a x 2^-b boxes: every point keeps its box,
+    the set stays a (0,m,2)-net, and over all values of a 16^2 mask (cell centres) the n points of
+    every value hit each box's 16 x 16 sub-grid exactly once per value -- the shifts cover each box
+    uniformly, which with the uniform point index makes every sample uniform."""
+    side = 16
+    for n in (4, 8, 16):
+        net = bases.base_sets(n)[0]
+        a, b = net.box
+        m = n.bit_length() - 1
+        sets = rotations.value_sets(net, side)  # (side^2, n, 2)
+        def box_of(p, a=a, b=b):
+            return np.floor(p[..., 0] * 2 ** a) * 2 ** b + np.floor(p[..., 1] * 2 ** b)
+        assert np.array_equal(box_of(sets), np.broadcast_to(box_of(net.points), sets.shape[:2]))
+        for v in (0, 37, 255):
+            for a2 in range(m + 1):
+                cells = np.floor(sets[v, :, 0] * 2 ** a2) * 2 ** (m - a2) + np.floor(sets[v, :, 1] * 2 ** (m - a2))
+                assert len(np.unique(cells)) == n
+        sub = (np.floor(sets[..., 0] * 2 ** a * side) % side) * side + np.floor(sets[..., 1] * 2 ** b * side) % side
+        for k in range(n):  # point k over all values: every sub-cell of its box once
+            assert np.array_equal(np.sort(sub[:, k]), np.arange(side * side))
 
 
 # ---- the plugin's fixed-point lookup ------------------------------------------------------------------

@@ -75,8 +75,9 @@ def test_one_pixel_histograms_uniform_wavefront(mi, name):
 
 def test_vcsampler_pixel_is_stratified(mi):
     """vcsampler: each 1D dimension puts exactly one of the n samples in each stratum [i/n, (i+1)/n)
-    (the rotation stays inside the stratum); the default 'lattice' 2D set is a shifted rank-1 lattice,
-    so both of its projections are stratified the same way."""
+    (the rotation stays inside the stratum); the default 2D sets -- a rank-1 lattice shifted inside its
+    cell at 7 spp, a (0,4,2)-net digitally shifted inside its boxes at 16 -- have both projections
+    stratified the same way."""
     for spp in (16, 7):
         s = _sampler(mi, "vcsampler", spp, mask_size=64)
         s.seed(1, spp)
@@ -248,14 +249,17 @@ def test_hand_set_film_size_must_match_the_film(mi, vs, position_scene):
     assert mi.render(scene).shape == (32, 32, 3)
 
 
-@pytest.mark.parametrize("name,extra", [("zsobol", {}), ("vcsampler", {"pattern": "net", "mask_size": 64})])
+@pytest.mark.parametrize("name,extra", [("zsobol", {}), ("vcsampler", {"pattern": "net", "mask_size": 64}),
+                                        ("vcsampler", {"mask_size": 64})])
 def test_pixel_sets_are_nets(mi, name, extra):
-    """zsobol and vcsampler 'net': the 16 samples of each pixel are a (0,4,2)-net in a 2D dimension
-    (one point in every elementary interval of area 1/16)."""
+    """zsobol, vcsampler 'net' and the default vcsampler (its optimised masks move a (0,4,2)-net in the
+    film dimension at 16 spp): the 16 samples of each pixel are a (0,4,2)-net in a 2D dimension (one
+    point in every elementary interval of area 1/16) -- for the default, dimension 0."""
     s = _sampler(mi, name, 16, 4, 4, **extra)
     for seed in (0, 1):
         s.seed(seed, 256)
-        s.next_1d()
+        if extra.get("pattern"):
+            s.next_1d()
         p = s.next_2d()
         x, y = _np(p.x).reshape(16, 16), _np(p.y).reshape(16, 16)
         for a, b in [(1, 16), (2, 8), (4, 4), (8, 2), (16, 1)]:

@@ -7,7 +7,8 @@ from pathlib import Path
 
 HELP = "optimise the rotation masks of the vcsampler plugin (blue-noise error at each sample count)"
 DESCRIPTION = (
-    "Optimise, for each sample count, the masks of per-pixel lattice rotations that the vcsampler plugin "
+    "Optimise, for each sample count, the masks of per-pixel rotations (lattice shifts; digital shifts of "
+    "a searched (0,m,2)-net for the film position at powers of two) that the vcsampler plugin "
     "reads for its 2D dimensions (mask 0: film position; the others: lens, time, BSDF and emitter "
     "pairs), starting from the void-and-cluster rank mask and swapping values to minimise the squared "
     "error after a Gaussian screen-space filter over random edges, image-row and -column edges and "
@@ -49,6 +50,9 @@ def add_arguments(p):
                    help="1D masks per count (>= 0; 0: the 1D dimensions read the rank mask, as in the shipped set)")
     p.add_argument("--sigma", type=float, default=d.sigma, help="screen-space Gaussian of the energy, pixels (> 0)")
     p.add_argument("--iterations", type=int, default=d.iterations, help="proposed swaps per mask (>= 0)")
+    p.add_argument("--nets", choices=("film", "all", "none"), default=d.nets,
+                   help="which 2D dimensions move a searched (0,m,2)-net instead of the lattice at the powers of two "
+                        "where it integrates edges better: the film position, every dimension, or none")
     p.add_argument("--seed", type=int, default=d.seed, help="seed of integrands, initial masks and search (>= 0)")
     p.add_argument("-j", "--jobs", type=int, default=2, help="worker processes (>= 1)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -64,7 +68,7 @@ def run(args) -> int:
         raise ValueError(f"--output {str(out)!r} is a folder")
     counts = parse_counts(args.counts)
     cfg = TrainingConfig(side=args.side, masks=args.masks, masks_1d=args.masks_1d, sigma=args.sigma,
-                         iterations=args.iterations, seed=args.seed)
+                         iterations=args.iterations, seed=args.seed, nets=args.nets)
     t0 = time.perf_counter()
     rset = optimize_rotations(counts, cfg, jobs=args.jobs, progress=not args.no_progress)
     elapsed = time.perf_counter() - t0

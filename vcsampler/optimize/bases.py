@@ -1,39 +1,74 @@
 """Per-pixel base sets of the optimised rotation masks: which rigid point set a pixel's rotation moves.
 
-A base set is ``n`` points ``P`` and the cell its rotations range over.  A pixel's points are
-``P + s mod 1`` for a shift ``s`` of that cell, chosen by its rotation mask value ``u`` in ``[0, 1)^2``:
+A base set is ``n`` points ``P`` and the cell its rotations range over.  A pixel's points are ``P``
+moved by its rotation mask value ``u`` in ``[0, 1)^2`` -- translated, ``P + s mod 1`` for a shift ``s``
+of the cell, or for a net digitally shifted:
 
 * a rank-1 lattice (:func:`lattice_base`, the default; Korobov generator with the largest minimum
   distance, :mod:`vcsampler.points.lattice`): ``s = (u1 B1 + u2 B2) / n`` over the lattice's
   fundamental cell -- every shift of the lattice once, and the error only at the dual lattice's
   frequencies, which is what makes it so controllable by the masks;
 * a Latin set (:func:`latin_base`): points ``((i + 1/2) / n, (sigma(i) + 1/2) / n)`` -- both 1D
-  projections perfectly stratified -- rotated over the whole torus, ``s = u``.
+  projections perfectly stratified -- rotated over the whole torus, ``s = u``;
+* a (0,m,2)-net of ``n = 2^m`` points (:func:`net_base`), moved not by a translation but by a *digital
+  shift inside one elementary box*: with ``box = (a, b)``, ``a + b = m``, the pixel's points are
+  ``q XOR d`` (bitwise, in 32-bit fixed point) with ``d = (u1 2^-a, u2 2^-b)`` -- a shift whose top
+  ``a`` bits of ``x`` and top ``b`` bits of ``y`` are zero, so every point stays in its own
+  ``2^-a x 2^-b`` box and moves inside it by a bijection of the box.  A digital shift keeps the net
+  property (every elementary interval of area ``1/n`` still holds one point); the net is one Owen
+  scramble of the Sobol' net, fixed once, whose bits below the ``m`` scrambled ones differ from point
+  to point -- so the shift moves the points of a pixel *differently* inside their boxes (a
+  translation moves them all alike).
 
-Either way, with ``u`` uniform on ``[0, 1)^2`` and the point index uniform, every sample is uniform on
-the torus (the lattice's ``n`` cell translates tile it; a rotation over the whole torus moves any
-point uniformly).
+Every way, with ``u`` uniform on ``[0, 1)^2`` and the point index uniform, every sample is uniform on
+the torus: the lattice's ``n`` cell translates tile it; a rotation over the whole torus moves any
+point uniformly; for the net, ``d`` is uniform on the box ``[0, 2^-a) x [0, 2^-b)`` of fixed-point
+values, XOR with a uniform ``d`` maps point ``q`` to a uniform position of *its* box, and the net's
+``n`` boxes of that shape tile the square (one point each: the (0,m,2)-net property, checked by
+:meth:`BaseSet.check_tiling`).
 
-Which set a dimension gets (:func:`base_sets`): the lattice, except where every lattice of ``n``
-points is degenerate.  For ``n = 2, 4, 6`` the only generators coprime to ``n`` are ``1`` and
-``n - 1``: the lattice is a diagonal line, whose error on edges along it is that of a single point
-(plain MSE on random edges 1.9-2.2x below independent's at ``n = 4, 6`` against 2.3-3.2x for the best
-Latin sets, ``eval/base_sets.py``).  The film-position dimension, whose integrands change from pixel
-to pixel with the image (so that the plain error counts more than the screen-space gain), gets the
-best Latin set at ``n = 4`` and ``6`` instead, found by exhaustive search over the permutations
-``sigma`` for the random-shift error on random edges and bumps.  The shading dimensions keep the
-lattice: with the masks optimised, its blurred error on the same held-out integrands stays lower
-(``eval/base_sets.py``).  (For ``n = 2`` the Latin sets are the lattice.)
+Which set a dimension gets (:func:`base_sets`), by measurement (``eval/sampler_level.py``,
+``eval/base_sets.py``, the harness study of ``docs/rotations.md``):
+
+* the **film-position dimension** moves the searched net at the powers of two where it integrates
+  both random edges and smooth bumps better than the lattice under random shifts (the comparison is
+  part of the search, so the data decide: 4, 8 and 16 spp with the default search; at 2 spp the net
+  wins on edges but loses on bumps, from 32 spp on it loses on edges).  The film's integrands are image
+  edges of every orientation inside the pixel, which change from pixel to pixel, so the plain error
+  counts most there: the net's is 1.45x below the lattice's at 4 spp, 1.1-1.2x at 8 and 16, and within
+  5 % of the best of every sampler at 1-16 spp (``edges 0-1`` of ``eval/sampler_level.py``).  It is
+  weaker on small disks the size of the pixel (bright sub-pixel lights): 10 % above the lattice's
+  error at 8 spp, which the held-out ``plates`` scene shows;
+* elsewhere the film dimension moves the lattice, or the best Latin set at 6 spp, where every lattice
+  of ``n`` points is degenerate (for ``n = 2, 4, 6`` the only generators coprime to ``n`` are ``1``
+  and ``n - 1``: a diagonal line, whose error on edges along it is that of a single point; found by
+  exhaustive search over the permutations ``sigma`` for the random-shift error on random edges and
+  bumps);
+* the **other 2D dimensions** keep the lattice.  Nets would integrate random edges and smooth bumps
+  better there too, but the lattice integrates axis-aligned rectangles -- what a renderer's separable
+  warps (piecewise-constant 2D distributions, environment-map importance sampling) make of a region
+  of their domain -- 1.2-1.4x better at 2-8 spp (``boxes 2-3`` of ``eval/sampler_level.py``), and on
+  the scenes lit by an HDR environment map nets in every dimension doubled the MSE at 8 spp
+  (``nets="all"``, kept as an option of the study).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from ..points.lattice import korobov_generator, reduced_basis
+from ..points.scramble import owen_scramble
+from ..points.sobol import sobol_02
 
-__all__ = ["BaseSet", "lattice_base", "latin_base", "base_sets", "FILM_LATIN"]
+__all__ = ["BaseSet", "lattice_base", "latin_base", "net_base", "base_sets", "FILM_LATIN", "NET_CANDIDATES",
+           "NET_DIMENSIONS"]
+
+#: Owen scrambles of the Sobol' net the search of :func:`net_base` compares
+NET_CANDIDATES = 1024
+#: of which the best on a first draw of integrands are re-scored on a larger one
+NET_FINALISTS = 64
 
 #: the best Latin permutation sigma for the film-position dimension, where the lattice is degenerate
 FILM_LATIN = {4: (0, 2, 3, 1), 6: (0, 2, 4, 1, 5, 3)}
@@ -45,31 +80,57 @@ class BaseSet:
 
     ``points``: ``(n, 2)`` float64 in ``[0, 1)``; ``basis``: the integer reduced basis ``B1, B2`` of a
     lattice (units of ``1/n``: rotations over its fundamental cell), or ``None`` (rotations over the
-    whole torus); ``name``: what it is (``"lattice g=3"``, ``"latin 0,2,3,1"``).
+    whole torus); ``name``: what it is (``"lattice g=3"``, ``"latin 0,2,3,1"``, ``"net 2,2 #517"``);
+    ``box``: ``(a, b)`` for a net moved by digital shifts inside its ``2^-a x 2^-b`` boxes (``points``
+    are then exact 32-bit fractions and ``basis`` is ``None``).
     """
 
     points: np.ndarray
     basis: tuple | None
     name: str
+    box: tuple | None = None
 
     @property
     def count(self) -> int:
         return int(len(self.points))
 
     def shifts(self, u) -> np.ndarray:
-        """``(V, 2)`` shifts of the rotation values ``u`` (``(V, 2)`` in ``[0, 1)^2``)."""
+        """``(V, 2)`` translations of the rotation values ``u`` (``(V, 2)`` in ``[0, 1)^2``); for a net, the
+        digital shifts ``d`` as fractions."""
         u = np.asarray(u, dtype=np.float64)
+        if self.box is not None:
+            return self._digital_shifts(u).astype(np.float64) / 2.0 ** 32
         if self.basis is None:
             return u
         return u @ (np.array(self.basis, dtype=np.float64) / self.count)
 
+    def _digital_shifts(self, u) -> np.ndarray:
+        """``(V, 2)`` uint32: ``d = (floor(u1 2^32) >> a, floor(u2 2^32) >> b)``, as the plugin computes it."""
+        fixed = np.floor(np.asarray(u, dtype=np.float64) * 2.0 ** 32).astype(np.uint64)
+        return (fixed >> np.array(self.box, dtype=np.uint64)).astype(np.uint32)
+
     def sets(self, u) -> np.ndarray:
         """``(V, n, 2)``: the base set moved by each rotation value of ``u``."""
+        if self.box is not None:
+            moved = self.fixed_points()[None, :, :] ^ self._digital_shifts(u)[:, None, :]
+            return moved.astype(np.float64) / 2.0 ** 32
         return (self.points[None, :, :] + self.shifts(u)[:, None, :]) % 1.0
+
+    def check_tiling(self) -> bool:
+        """For a net: whether its points lie one in each ``2^-a x 2^-b`` box (what makes every sample
+        uniform under the digital shifts); True for the other kinds."""
+        if self.box is None:
+            return True
+        a, b = self.box
+        q = self.fixed_points().astype(np.uint64)
+        cells = ((q[:, 0] >> np.uint64(32 - a)) << np.uint64(b)) | (q[:, 1] >> np.uint64(32 - b))
+        return a + b == self.count.bit_length() - 1 and len(np.unique(cells)) == self.count
 
     def fixed_points(self) -> np.ndarray:
         """``(n, 2)`` uint32: the points in 32-bit fixed point (``floor(x 2^32)``, exact for these rationals)."""
         n = self.count
+        if self.box is not None:  # exact 32-bit fractions
+            return np.floor(self.points * 2.0 ** 32).astype(np.uint64).astype(np.uint32)
         if self.basis is not None:  # lattice: (k / n, (k g mod n) / n)
             num = np.rint(self.points * n).astype(np.uint64)
             return ((num << np.uint64(32)) // np.uint64(n)).astype(np.uint32)
@@ -96,9 +157,84 @@ def latin_base(n: int, sigma) -> BaseSet:
                    "latin " + ",".join(str(int(v)) for v in s))
 
 
-def base_sets(n: int, film_latin: bool = True) -> tuple[BaseSet, BaseSet]:
-    """``(film, shading)``: the base set of the film-position dimension and of the other 2D dimensions
-    (``film_latin=False``: the lattice for the film dimension too)."""
-    shading = lattice_base(n)
-    film = latin_base(n, FILM_LATIN[n]) if film_latin and n in FILM_LATIN else shading
-    return film, shading
+def _random_shift_mse(base: BaseSet, families, shifts) -> list:
+    from .integrands import error_table  # numba kernels: only when searching
+    sets = base.sets(shifts)
+    return [float((error_table(sets, f).astype(np.float64) ** 2).mean()) for f in families]
+
+
+def _search_families(n: int, seed: int, stage: int = 1):
+    """The integrands and random shifts of the net search: stage 1 screens every candidate on 256 edges
+    and 64 bumps under 256 shifts; stage 2 re-scores the best on 1024 edges and 128 bumps under 512."""
+    from .integrands import bumps, edges
+    rng = np.random.default_rng([seed, n, 0xBA5E] if stage == 1 else [seed, n, 0x5EC0])
+    e, b, s = (256, 64, 256) if stage == 1 else (1024, 128, 512)
+    return (edges(e, rng), bumps(b, rng)), rng.random((s, 2))
+
+
+def _score(mse) -> float:
+    """Search score of ``(edge MSE, bump MSE)``: ``log MSE_edges + log MSE_bumps / 4`` (lower is better)."""
+    return float(np.log(mse[0]) + 0.25 * np.log(mse[1]))
+
+
+@lru_cache(maxsize=32)
+def net_base(n: int, candidates: int = NET_CANDIDATES, seed: int = 0) -> BaseSet:
+    """The (0,m,2)-net of ``n = 2^m`` points that a digital shift inside its boxes moves best.
+
+    Among ``candidates`` Owen scrambles (:func:`vcsampler.points.scramble.owen_scramble`, drawn from
+    ``seed``) of the first ``n`` Sobol' points, the one with the lowest error under uniformly random
+    shifts ``d`` on random edges and smooth bumps (the optimiser's families,
+    :mod:`vcsampler.optimize.integrands`; score ``log MSE_edges + log MSE_bumps / 4``: edges -- visibility
+    -- dominate rendering error): every candidate screened on a small draw, the best
+    :data:`NET_FINALISTS` re-scored on a four times larger one (a small draw alone picks by its own noise:
+    the edge error of its winner at 16 spp was 12 % worse on 3000 held-out edges).  The minimum over fixed
+    scrambles is below their average, which is the error of a scramble drawn afresh for every pixel
+    (Owen's own randomisation followed by the digital shift, itself an Owen scramble): the search keeps
+    what a rigid set can offer the masks.  Boxes ``a = ceil(m / 2)``, ``b = floor(m / 2)``.
+    Deterministic in ``(n, candidates, seed)``.
+    """
+    m = int(n).bit_length() - 1
+    if n < 2 or n != 1 << m:
+        raise ValueError(f"a net needs a power-of-two sample count >= 2, got {n}")
+    box = ((m + 1) // 2, m // 2)
+    sobol = sobol_02(n)
+    families, shifts = _search_families(n, seed)
+    screened = []
+    for r in range(int(candidates)):
+        q = owen_scramble(sobol, m, np.random.default_rng([seed, n, r, 0x0BE7]))
+        cand = BaseSet(q.astype(np.float64) / 2.0 ** 32, None, f"net {box[0]},{box[1]} #{r}", box)
+        screened.append((_score(_random_shift_mse(cand, families, shifts)), r, cand))
+    screened.sort(key=lambda t: t[:2])
+    families, shifts = _search_families(n, seed, 2)
+    return min(screened[:NET_FINALISTS], key=lambda t: (_score(_random_shift_mse(t[2], families, shifts)), t[1]))[2]
+
+
+#: which dimensions get the searched nets (:func:`base_sets`)
+NET_DIMENSIONS = ("film", "all", "none")
+
+
+@lru_cache(maxsize=64)
+def base_sets(n: int, film_latin: bool = True, nets: str = "film", candidates: int = NET_CANDIDATES,
+              seed: int = 0) -> tuple[BaseSet, BaseSet]:
+    """``(film, shading)``: the base set of the film-position dimension and of the other 2D dimensions.
+
+    The lattice, except: at powers of two the searched net (:func:`net_base`) when it integrates the
+    search's random edges and smooth bumps at least as well as the lattice under random shifts -- for the
+    film dimension
+    (``nets="film"``, the default), for every dimension (``"all"``) or none (``"none"``); where no net
+    applies and ``film_latin``, the best Latin set for the film dimension at 4 and 6 spp.
+    """
+    if nets not in NET_DIMENSIONS:
+        raise ValueError(f"nets must be one of {', '.join(map(repr, NET_DIMENSIONS))}, got {nets!r}")
+    lattice = lattice_base(n)
+    net = None
+    if nets != "none" and n >= 2 and n & (n - 1) == 0:
+        net = net_base(n, candidates, seed)
+        families, shifts = _search_families(n, seed, 2)
+        mse_net, mse_lattice = (_random_shift_mse(b, families, shifts) for b in (net, lattice))
+        if any(a > b for a, b in zip(mse_net, mse_lattice)):  # it must integrate edges and bumps better
+            net = None
+    if net is not None:
+        return net, net if nets == "all" else lattice
+    film = latin_base(n, FILM_LATIN[n]) if film_latin and n in FILM_LATIN else lattice
+    return film, lattice

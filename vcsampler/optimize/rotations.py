@@ -1,29 +1,42 @@
-"""Optimised rotation masks: per-pixel lattice shifts whose integration error is blue noise in screen space.
+"""Optimised rotation masks: per-pixel shifts of a rigid base set whose integration error is blue noise on screen.
 
 What a mask is
 --------------
-The ``vcsampler`` plugin gives pixel ``p`` of a 2D dimension the rank-1 lattice ``L_n`` of ``n`` points
-(:mod:`vcsampler.points.lattice`), Cranley-Patterson-rotated by a shift inside one lattice cell,
+The ``vcsampler`` plugin gives pixel ``p`` of a 2D dimension a rigid base set of ``n`` points
+(:mod:`vcsampler.optimize.bases`) moved by its rotation value ``u(p) = (u1, u2)`` in ``[0, 1)^2``:
 
-    s(p) = (u1(p) B1 + u2(p) B2) / n,      (u1, u2) in [0, 1)^2,
+* a rank-1 lattice ``L_n`` (:mod:`vcsampler.points.lattice`), Cranley-Patterson-rotated by a shift
+  inside one lattice cell, ``s(p) = (u1 B1 + u2 B2) / n`` with ``B1, B2`` the lattice's reduced basis;
+* at powers of two where it measures better, a (0,m,2)-net ``Q`` moved by the digital shift
+  ``d(p) = (u1 2^-a, u2 2^-b)`` (xor in 32-bit fixed point) inside its ``2^-a x 2^-b`` boxes;
+* a Latin set rotated over the whole torus, ``s(p) = u`` (the film dimension at 6 spp).
 
-with ``B1, B2`` the lattice's reduced basis.  A rotation mask of side ``M`` is a permutation ``a`` of the
-``M^2`` cells of the grid ``{((i + 1/2) / M, (j + 1/2) / M)}`` of ``(u1, u2)`` values over an ``M x M``
-torus of pixels (value ``v`` is cell ``(i, j) = (v // M, v mod M)``).  The sampler reads it tiled over
-the screen under a random toroidal offset and adds a uniform jitter inside the value's grid cell.
+A rotation mask of side ``M`` is a permutation ``a`` of the ``M^2`` cells of the grid
+``{((i + 1/2) / M, (j + 1/2) / M)}`` of ``(u1, u2)`` values over an ``M x M`` torus of pixels (value
+``v`` is cell ``(i, j) = (v // M, v mod M)``).  The sampler reads it tiled over the screen under a
+random toroidal offset and adds a uniform jitter inside the value's grid cell.
 
 Why every sample stays exactly uniform (unbiasedness)
 -----------------------------------------------------
 Let the offset ``o`` be uniform on the ``M^2`` positions and the jitter ``xi`` uniform on ``[0, 1)^2``,
 independent.  For a fixed pixel ``p`` the value ``a(p + o)`` is then uniform on ``0 .. M^2 - 1`` because
 ``a`` is a *permutation* (every value sits on exactly one position), so ``(u1, u2) = ((i, j) + xi) / M``
-is uniform on ``[0, 1)^2``, and ``s(p)`` uniform on the lattice's fundamental cell (the parallelogram
-spanned by ``B1 / n, B2 / n``, area ``1 / n``; the map ``u -> s`` is linear with constant Jacobian).
-Sample ``j`` of the pixel is the lattice point of a stratum index that is uniform on ``0 .. n-1`` and
-independent of ``s`` (a cyclic offset hashed from the dimension and pixel), plus ``s``: the ``n``
-translates of the cell tile the torus, so the sample is uniform on ``[0, 1)^2`` and every estimate is
-unbiased, whatever the permutation.  The optimiser only ever *swaps* values (:mod:`.anneal`), so
-every mask it produces is a permutation; :meth:`RotationMasks.check` verifies it on every load.
+is uniform on ``[0, 1)^2``.  Sample ``j`` of the pixel is base point ``k`` of a stratum index that is
+uniform on ``0 .. n-1`` and independent of ``u`` (a cyclic offset hashed from the dimension and
+pixel), moved by ``u``:
+
+* lattice: ``s(p)`` is uniform on the lattice's fundamental cell (the parallelogram spanned by
+  ``B1 / n, B2 / n``, area ``1 / n``; the map ``u -> s`` is linear with constant Jacobian), and the
+  ``n`` translates of the cell by the lattice points tile the torus;
+* net: ``d(p)`` is uniform on the fixed-point values of the box ``[0, 2^-a) x [0, 2^-b)``; xor with it
+  is a bijection of the box containing ``q_k`` (it leaves the top ``a`` and ``b`` bits alone), so
+  ``q_k xor d`` is uniform on that box, and the net's points lie one in each of the ``n`` boxes of
+  that shape, which tile the square (:meth:`~vcsampler.optimize.bases.BaseSet.check_tiling`);
+* Latin set rotated over the torus: any point plus a uniform shift is uniform.
+
+So every sample is uniform on ``[0, 1)^2`` and every estimate is unbiased, whatever the permutation.
+The optimiser only ever *swaps* values (:mod:`.anneal`), so every mask it produces is a permutation;
+:meth:`RotationMasks.check` verifies it, and the nets' tiling, on every load.
 
 What the optimisation does
 --------------------------
@@ -36,8 +49,8 @@ the filter-adapted loss of Donnelly et al. 2024, "FAST"): random edges and smoot
 mask; in mask 0, read by the film-position dimension, also the horizontal and vertical image edges,
 which every pixel of a row (column) sees alike and which are scored along the row (column).  Masks
 ``1 .. K-1`` serve the other 2D dimensions (lens, time, the BSDF and emitter pairs of each bounce),
-each trained on its own draw of integrands.  Sample counts are optimised separately: the lattice,
-its cell and hence the error table depend on ``n``.
+each trained on its own draw of integrands.  Sample counts are optimised separately:
+the base set and hence the error table depend on ``n``.
 
 The 1D dimensions can get 1D masks the same way (``masks_1d``, :func:`strata_sets`): a permutation of
 the ``M^2`` levels ``u = (v + jitter) / M^2`` that rotate the stratified set ``(k + u) / n`` inside its
@@ -66,13 +79,15 @@ import numpy as np
 from ..io import atomic_write
 from ..validation import check_seed
 from . import anneal, integrands
-from .bases import BaseSet, base_sets
+from .bases import NET_CANDIDATES, NET_DIMENSIONS, BaseSet, base_sets, lattice_base
 
 __all__ = ["TrainingConfig", "RotationMasks", "RotationSet", "DEFAULT_COUNTS", "value_sets", "lattice_sets",
            "initial_assignment", "optimize_count", "optimize_rotations", "default_rotations",
            "load_rotations", "RotationFileError"]
 
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
+#: older formats still read (format 2: no nets)
+READABLE_FORMATS = (2, 3)
 #: sample counts of the shipped set: every count up to 64 (any count works with the lattice) and the
 #: powers of two up to 256
 DEFAULT_COUNTS = tuple(range(1, 65)) + (128, 256)
@@ -101,6 +116,9 @@ class TrainingConfig:
     radius: int = 6               #: largest offset of a proposed swap, pixels
     seed: int = 0                 #: seeds the integrands, the initial void-and-cluster masks, the search
     film_latin: bool = True       #: Latin base sets for the film dimension where lattices are degenerate
+    nets: str = "film"            #: dimensions that move searched (0,m,2)-nets where they beat the lattice:
+    #:                               "film" (position), "all", "none"
+    net_candidates: int = NET_CANDIDATES  #: Owen scrambles the net search compares
     masks_1d: int = 0             #: 1D masks per count (0: the 1D dimensions read the rank mask)
     iterations_1d: int = 1_000_000  #: proposed swaps per 1D mask
     steps_1d: int = 256           #: 1D steps per 1D mask, at stratified levels
@@ -111,7 +129,7 @@ class TrainingConfig:
         if isinstance(side, bool) or not isinstance(side, int) or side < 8 or side > 256 or side & (side - 1):
             raise ValueError(f"side must be a power of two in [8, 256], got {side!r}")
         for name, lo in (("masks", 1), ("iterations", 0), ("edges", 0), ("bumps", 0), ("axis_steps", 0),
-                         ("radius", 1), ("masks_1d", 0), ("iterations_1d", 0), ("steps_1d", 0),
+                         ("radius", 1), ("net_candidates", 1), ("masks_1d", 0), ("iterations_1d", 0), ("steps_1d", 0),
                          ("waves_1d", 0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < lo:
@@ -126,6 +144,8 @@ class TrainingConfig:
                                  f"got {v!r}")
         if not isinstance(self.film_latin, bool):
             raise ValueError(f"film_latin must be True or False, got {self.film_latin!r}")
+        if self.nets not in NET_DIMENSIONS:
+            raise ValueError(f"nets must be one of {', '.join(map(repr, NET_DIMENSIONS))}, got {self.nets!r}")
         if self.edges + self.bumps == 0:
             raise ValueError("edges + bumps must be at least 1 (the masks need integrands to train on)")
         if self.masks_1d and self.steps_1d + self.waves_1d == 0:
@@ -185,6 +205,9 @@ class RotationMasks:
             if pts is None or pts.shape != (self.count, 2) or not np.all((pts >= 0) & (pts < 1)):
                 raise RotationFileError(f"rotation masks for {self.count} spp: a base set is not "
                                         f"{self.count} points in [0, 1)^2")
+            if not b.check_tiling():
+                raise RotationFileError(f"rotation masks for {self.count} spp: net base set {b.name!r} does not "
+                                        f"hold one point in each of its boxes: a sample would not be uniform")
         return self
 
     def cells(self, k: int) -> np.ndarray:
@@ -205,8 +228,13 @@ def value_sets(base: BaseSet, side: int, jitter=None) -> np.ndarray:
 
 
 def lattice_sets(n: int, side: int, jitter=None) -> np.ndarray:
-    """:func:`value_sets` of the shading base set of ``n`` samples (the rank-1 lattice)."""
-    return value_sets(base_sets(_check_count(n))[1], side, jitter)
+    """:func:`value_sets` of the rank-1 lattice of ``n`` samples."""
+    return value_sets(lattice_base(_check_count(n)), side, jitter)
+
+
+def count_bases(n: int, cfg: TrainingConfig) -> tuple[BaseSet, BaseSet]:
+    """``(film, shading)`` base sets of count ``n`` under ``cfg`` (:func:`vcsampler.optimize.bases.base_sets`)."""
+    return base_sets(n, cfg.film_latin, cfg.nets, cfg.net_candidates, cfg.seed)
 
 
 def initial_assignment(side: int, seed: int = 0) -> np.ndarray:
@@ -235,8 +263,8 @@ def _families(n: int, k: int, cfg: TrainingConfig) -> list:
     return [f for f in fams if len(f)]
 
 
-def _optimize_mask(n: int, k: int, cfg: TrainingConfig):
-    sets = value_sets(base_sets(n, cfg.film_latin)[0 if k == 0 else 1], cfg.side)
+def _optimize_mask(n: int, k: int, cfg: TrainingConfig, bases: tuple | None = None):
+    sets = value_sets((bases or count_bases(n, cfg))[0 if k == 0 else 1], cfg.side)
     fams = _families(n, k, cfg)
     table = np.concatenate([integrands.error_table(sets, f) for f in fams], axis=1)
     kinds = np.concatenate([np.full(len(f), f.kernel) for f in fams])
@@ -281,19 +309,26 @@ def optimize_count(n: int, config: TrainingConfig | None = None) -> tuple[Rotati
     return _masks(n, masks, masks_1d, cfg), stats
 
 
-def _masks(n: int, arrays, arrays_1d, cfg: TrainingConfig) -> RotationMasks:
-    film, shading = base_sets(n, cfg.film_latin)
+def _masks(n: int, arrays, arrays_1d, cfg: TrainingConfig, bases: tuple | None = None) -> RotationMasks:
+    film, shading = bases or count_bases(n, cfg)
     v1 = np.stack(arrays_1d).astype(np.uint16) if len(arrays_1d) else None
     return RotationMasks(n, np.stack(arrays).astype(np.uint16), film, shading, v1).check()
 
 
-def _worker(n, k, cfg_dict):
+def _bases_worker(n, cfg_dict):
+    """Task: the base sets of count ``n`` (the net search)."""
+    import numba
+    numba.set_num_threads(1)
+    return n, count_bases(n, TrainingConfig(**cfg_dict))
+
+
+def _worker(n, k, cfg_dict, bases=None):
     """Task ``(n, k)``: 2D mask ``k`` for ``k >= 0``, 1D mask ``-1 - k`` for ``k < 0``."""
     import numba
     numba.set_num_threads(1)
     t = time.perf_counter()
     cfg = TrainingConfig(**cfg_dict)
-    a, st = _optimize_mask(n, k, cfg) if k >= 0 else _optimize_mask_1d(n, -1 - k, cfg)
+    a, st = _optimize_mask(n, k, cfg, bases) if k >= 0 else _optimize_mask_1d(n, -1 - k, cfg)
     st["seconds"] = time.perf_counter() - t
     return n, k, a, st
 
@@ -326,6 +361,7 @@ class RotationSet:
                 arrays[f"{tag}_points_{n}"] = np.asarray(b.points, dtype=np.float64)
                 arrays[f"{tag}_basis_{n}"] = np.array(b.basis if b.basis is not None else [], dtype=np.int64)
                 arrays[f"{tag}_name_{n}"] = np.array(b.name)
+                arrays[f"{tag}_box_{n}"] = np.array(b.box if b.box is not None else [], dtype=np.int64)
 
         def write(tmp):
             with open(tmp, "wb") as f:
@@ -336,18 +372,23 @@ class RotationSet:
 def _parse(source, label: str) -> RotationSet:
     try:
         with np.load(source, allow_pickle=False) as z:
-            if "format" not in z.files or int(z["format"]) != FORMAT_VERSION:
-                raise RotationFileError(f"{label}: not a rotation-mask file of format {FORMAT_VERSION} "
+            if "format" not in z.files or int(z["format"]) not in READABLE_FORMATS:
+                formats = " or ".join(map(str, READABLE_FORMATS))
+                raise RotationFileError(f"{label}: not a rotation-mask file of format {formats} "
                                         f"(write one with `vcsampler optimize`)")
-            cfg = TrainingConfig(**json.loads(str(z["config"])))
+            cfg_dict = json.loads(str(z["config"]))
+            if int(z["format"]) == 2:  # written before nets existed: its base sets are lattices and Latin sets
+                cfg_dict.setdefault("nets", "none")
+            cfg = TrainingConfig(**cfg_dict)
             by = {}
             for n in z["counts"].tolist():
                 bases = []
                 for tag in ("film", "shading"):
                     basis = z[f"{tag}_basis_{n}"].tolist()
+                    box = z[f"{tag}_box_{n}"].tolist() if f"{tag}_box_{n}" in z.files else []
                     bases.append(BaseSet(np.array(z[f"{tag}_points_{n}"], dtype=np.float64),
                                          tuple(tuple(int(c) for c in v) for v in basis) if basis else None,
-                                         str(z[f"{tag}_name_{n}"])))
+                                         str(z[f"{tag}_name_{n}"]), tuple(int(c) for c in box) if box else None))
                 v1 = np.array(z[f"masks1d_{n}"]) if f"masks1d_{n}" in z.files else None
                 by[int(n)] = RotationMasks(int(n), np.array(z[f"masks_{n}"]), *bases, v1).check()
     except RotationFileError:
@@ -386,15 +427,20 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
         from tqdm import tqdm
         bar = tqdm(total=len(tasks), desc="rotation masks", unit="mask")
     out, stats = {}, {}
+    searched = [n for n in counts if cfg.nets != "none" and n >= 2 and n & (n - 1) == 0]
     try:
         if jobs == 1:
-            results = (_worker(n, k, asdict(cfg)) for n, k in tasks)
+            bases = {n: count_bases(n, cfg) for n in counts}
+            results = (_worker(n, k, asdict(cfg), bases[n]) for n, k in tasks)
             for n, k, a, st in results:
                 out[(n, k)], stats[(n, k)] = a, st
                 bar and bar.update()
         else:
             with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
-                futs = [pool.submit(_worker, n, k, asdict(cfg)) for n, k in tasks]
+                # the net searches first (largest first), then every mask with its count's base sets
+                bases = dict(pool.map(_bases_worker, sorted(searched, reverse=True), [asdict(cfg)] * len(searched)))
+                bases.update({n: count_bases(n, cfg) for n in counts if n not in bases})
+                futs = [pool.submit(_worker, n, k, asdict(cfg), bases[n]) for n, k in tasks]
                 for fut in futs:
                     n, k, a, st = fut.result()
                     out[(n, k)], stats[(n, k)] = a, st
@@ -403,7 +449,7 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
         if bar is not None:
             bar.close()
     by = {n: _masks(n, [out[(n, k)] for k in range(cfg.masks)],
-                    [out[(n, -1 - j)] for j in range(cfg.masks_1d)], cfg) for n in counts}
+                    [out[(n, -1 - j)] for j in range(cfg.masks_1d)], cfg, bases[n]) for n in counts}
     return RotationSet(cfg, by, {f"{n}/{k if k >= 0 else f'1d{-1 - k}'}": st for (n, k), st in stats.items()})
 
 

@@ -84,6 +84,10 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
     shifts, optimised from the void-and-cluster mask for the squared error after a 1-pixel Gaussian
     filter on random edges, image-row/column edges and smooth bumps (:mod:`vcsampler.optimize`),
     mask 0 for the film position (dimension 0) and masks 1-3 in turn for the later 2D dimensions.
+    The masks come with their own base sets (:mod:`vcsampler.optimize.bases`): for the film dimension,
+    at the powers of two where it integrates edges and bumps better (4, 8, 16 in the shipped set), a searched
+    (0,m,2)-net ``q`` instead of the lattice, moved by the digital shift ``q xor (u_x >> a, u_y >> b)``
+    inside its ``2^-a x 2^-b`` boxes, and at 6 spp a Latin set.
     They make the error itself blue noise, jointly in both coordinates and along the lattice's own
     error frequencies; the two independently shifted scalar masks of ``rotations = mask`` are blue
     per coordinate only.  Counts the set has no masks for (the shipped set: 1-64, 128, 256) use
@@ -369,13 +373,14 @@ class Values:
             base, self.basis = sobol_02(n), None
         else:
             base, self.basis = patterns.rank1_lattice(n)
+        self.box = None
         self.base = ops.table(base) if n > 1 else (int(base[0, 0]), int(base[0, 1]))
         # optimised masks: the film dimension may move another base set than the others
         self.split = False
         if optimized is not None and n > 1:
             film, shading = optimized.film, optimized.shading
-            self.basis = shading.basis
-            self.film_basis = film.basis
+            self.basis, self.box = shading.basis, shading.box
+            self.film_basis, self.film_box = film.basis, film.box
             self.split = film.name != shading.name
             pts = np.concatenate([shading.fixed_points(), film.fixed_points()] if self.split else
                                  [shading.fixed_points()])
@@ -431,18 +436,21 @@ class Values:
                     (ops.gather(base, 2 * k + 1) ^ ry) + (uy >> m))
         k = _stratum_index(ops, pkey, lanes.index, n)
         if not self.split:
-            return self._moved(base, k, ux, uy, self.basis)
+            return self._moved(base, k, ux, uy, self.basis, self.box)
         # dimension 0 reads the film base set (the table's second half), the others the shading one
         film = dim == 0
         kk = ops.select(film, k + n, k)
-        x, y = self._moved(base, kk, ux, uy, self.basis)
-        fx, fy = self._moved(base, kk, ux, uy, self.film_basis)
+        x, y = self._moved(base, kk, ux, uy, self.basis, self.box)
+        fx, fy = self._moved(base, kk, ux, uy, self.film_basis, self.film_box)
         return ops.select(film, fx, x), ops.select(film, fy, y)
 
-    def _moved(self, base, k, ux, uy, basis):
-        """Base point ``k`` shifted by the rotation: ``(u_x B1 + u_y B2) / n`` inside the lattice cell for a
-        lattice basis, ``(u_x, u_y)`` over the whole torus for ``basis = None``."""
+    def _moved(self, base, k, ux, uy, basis, box=None):
+        """Base point ``k`` moved by the rotation: ``(u_x B1 + u_y B2) / n`` inside the lattice cell for a
+        lattice basis; for a net with boxes ``(a, b)`` the digital shift ``(u_x >> a, u_y >> b)`` (xor)
+        inside the point's box; ``(u_x, u_y)`` over the whole torus otherwise."""
         ops, n = self.ops, self.n
+        if box is not None:
+            return ops.gather(base, 2 * k) ^ (ux >> box[0]), ops.gather(base, 2 * k + 1) ^ (uy >> box[1])
         if basis is None:
             return ops.gather(base, 2 * k) + ux, ops.gather(base, 2 * k + 1) + uy
         (b1x, b1y), (b2x, b2y) = ((c & hashing.U32_MASK for c in b) for b in basis)
