@@ -178,7 +178,7 @@ def test_optimized_masks_make_held_out_errors_bluer():
     cfg = TrainingConfig(side=32, masks=1, iterations=150_000)
     masks, stats = optimize_count(4, cfg)
     rng = np.random.default_rng(1234)
-    sets = rotations.value_sets(masks.base(0), 32)  # mask 0: the film dimension's set at 4 spp (a net)
+    sets = rotations.value_sets(masks.base(0), 32)  # mask 0: the film set the held-out comparison kept
     for fam in (integrands.edges(96, rng), integrands.bumps(32, rng)):
         t = integrands.error_table(sets, fam)
         kinds = np.full(len(fam), anneal.AREA)
@@ -270,6 +270,9 @@ def test_shipped_set():
     m = rset.get(16)
     assert m.values.shape == (4, 64, 64) and m.side == 64 and m.masks == 4
     assert m.values_1d is None  # the 1D dimensions read the rank mask
+    # the film dimension: a searched net at 4 spp, lattices at 8 and 16 (their masks measured better)
+    assert rset.get(4).film.box is not None and rset.get(4).film.check_tiling()
+    assert rset.get(8).film.box is None and rset.get(16).film.box is None
 
 
 def test_base_sets():
@@ -378,6 +381,9 @@ def test_optimize_command(tmp_path, capsys):
     rset = load_rotations(out)
     assert rset.counts == (2, 3) and rset.get(2).values.shape == (2, 16, 16)
     assert "wrote" in capsys.readouterr().out
+    assert main(["optimize", "-o", str(out), "--counts", "4", "--side", "16", "--masks", "1", "--nets", "none",
+                 "--iterations", "1000", "-j", "1", "--no-progress"]) == 0
+    assert load_rotations(out).get(4).film.name == "latin 0,2,3,1" and load_rotations(out).config.nets == "none"
     for args, word in ((["--counts", "2-x"], "--counts"), (["--side", "12"], "side"), (["-o", str(tmp_path / "r.txt")],
                        "--output"), (["--masks", "0"], "masks"), (["--counts", "5000"], "sample count")):
         argv = ["optimize", "-o", str(tmp_path / "bad.npz"), "--side", "16", "--iterations", "10", *args]

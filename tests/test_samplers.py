@@ -249,22 +249,23 @@ def test_hand_set_film_size_must_match_the_film(mi, vs, position_scene):
     assert mi.render(scene).shape == (32, 32, 3)
 
 
-@pytest.mark.parametrize("name,extra", [("zsobol", {}), ("vcsampler", {"pattern": "net", "mask_size": 64}),
-                                        ("vcsampler", {"mask_size": 64})])
-def test_pixel_sets_are_nets(mi, name, extra):
-    """zsobol, vcsampler 'net' and the default vcsampler (its optimised masks move a (0,4,2)-net in the
-    film dimension at 16 spp): the 16 samples of each pixel are a (0,4,2)-net in a 2D dimension (one
-    point in every elementary interval of area 1/16) -- for the default, dimension 0."""
-    s = _sampler(mi, name, 16, 4, 4, **extra)
+@pytest.mark.parametrize("name,extra,spp", [("zsobol", {}, 16), ("vcsampler", {"pattern": "net", "mask_size": 64}, 16),
+                                            ("vcsampler", {"mask_size": 64}, 4)])
+def test_pixel_sets_are_nets(mi, name, extra, spp):
+    """zsobol, vcsampler 'net' and the default vcsampler at 4 spp (its optimised masks move a (0,2,2)-net
+    in the film dimension there): the samples of each pixel are a (0,m,2)-net in a 2D dimension (one
+    point in every elementary interval of area 1/spp) -- for the default, dimension 0."""
+    s = _sampler(mi, name, spp, 4, 4, **extra)
+    m = spp.bit_length() - 1
     for seed in (0, 1):
-        s.seed(seed, 256)
+        s.seed(seed, 16 * spp)
         if extra.get("pattern"):
             s.next_1d()
         p = s.next_2d()
-        x, y = _np(p.x).reshape(16, 16), _np(p.y).reshape(16, 16)
-        for a, b in [(1, 16), (2, 8), (4, 4), (8, 2), (16, 1)]:
-            cells = np.floor(x * a).astype(int) * b + np.floor(y * b).astype(int)
-            assert all(len(np.unique(c)) == 16 for c in cells)
+        x, y = _np(p.x).reshape(16, spp), _np(p.y).reshape(16, spp)
+        for a in range(m + 1):
+            cells = np.floor(x * 2 ** a).astype(int) * 2 ** (m - a) + np.floor(y * 2 ** (m - a)).astype(int)
+            assert all(len(np.unique(c)) == spp for c in cells)
 
 
 def test_zsobol_sample_count_and_limits(mi):

@@ -30,16 +30,18 @@ values, XOR with a uniform ``d`` maps point ``q`` to a uniform position of *its*
 Which set a dimension gets (:func:`base_sets`), by measurement (``eval/sampler_level.py``,
 ``eval/base_sets.py``, the harness study of ``docs/rotations.md``):
 
-* the **film-position dimension** moves the searched net at the powers of two where it integrates
+* the **film-position dimension** may move the searched net at the powers of two where it integrates
   both random edges and smooth bumps better than the lattice under random shifts (the comparison is
-  part of the search, so the data decide: 4, 8 and 16 spp with the default search; at 2 spp the net
-  wins on edges but loses on bumps, from 32 spp on it loses on edges).  The film's integrands are image
-  edges of every orientation inside the pixel, which change from pixel to pixel, so the plain error
-  counts most there: the net's is 1.45x below the lattice's at 4 spp, 1.1-1.2x at 8 and 16, and within
-  5 % of the best of every sampler at 1-16 spp (``edges 0-1`` of ``eval/sampler_level.py``).  It is
-  weaker on small disks the size of the pixel (bright sub-pixel lights): 10 % above the lattice's
-  error at 8 spp, which the held-out ``plates`` scene shows;
-* elsewhere the film dimension moves the lattice, or the best Latin set at 6 spp, where every lattice
+  part of the search: 4, 8 and 16 spp with the default search; at 2 spp the net wins on edges but
+  loses on bumps, from 32 spp on it loses on edges).  Whether it does is decided after the masks are
+  optimised, by their held-out blurred error (:func:`vcsampler.optimize.rotations.optimize_count`):
+  with the defaults at 4 spp only.  The film's integrands are image edges of every orientation inside
+  the pixel, which change from pixel to pixel, so the plain error counts most there: at 4 spp the
+  net's is 1.45x below the lattice's and 1.08x below the best other sampler's (``edges 0-1`` of
+  ``eval/sampler_level.py``).  At 8 and 16 spp its plain error is 1.1-1.2x below the lattice's too,
+  but the lattice's optimised masks leave a 10-12 % lower blurred error, and the net is weaker on
+  pixel-sized disks (bright sub-pixel lights: the held-out ``plates`` scene);
+* elsewhere the film dimension moves the lattice, or the best Latin set at 4 and 6 spp, where every lattice
   of ``n`` points is degenerate (for ``n = 2, 4, 6`` the only generators coprime to ``n`` are ``1``
   and ``n - 1``: a diagonal line, whose error on edges along it is that of a single point; found by
   exhaustive search over the permutations ``sigma`` for the random-shift error on random edges and
@@ -187,7 +189,7 @@ def net_base(n: int, candidates: int = NET_CANDIDATES, seed: int = 0) -> BaseSet
     :mod:`vcsampler.optimize.integrands`; score ``log MSE_edges + log MSE_bumps / 4``: edges -- visibility
     -- dominate rendering error): every candidate screened on a small draw, the best
     :data:`NET_FINALISTS` re-scored on a four times larger one (a small draw alone picks by its own noise:
-    the edge error of its winner at 16 spp was 12 % worse on 3000 held-out edges).  The minimum over fixed
+    the edge error of its winner at 16 spp was 12-14 % worse on 3000 held-out edges).  The minimum over fixed
     scrambles is below their average, which is the error of a scramble drawn afresh for every pixel
     (Owen's own randomisation followed by the digital shift, itself an Owen scramble): the search keeps
     what a rigid set can offer the masks.  Boxes ``a = ceil(m / 2)``, ``b = floor(m / 2)``.
@@ -219,8 +221,8 @@ def base_sets(n: int, film_latin: bool = True, nets: str = "film", candidates: i
     """``(film, shading)``: the base set of the film-position dimension and of the other 2D dimensions.
 
     The lattice, except: at powers of two the searched net (:func:`net_base`) when it integrates the
-    search's random edges and smooth bumps at least as well as the lattice under random shifts -- for the
-    film dimension
+    search's random edges and smooth bumps at least as well as the lattice under random shifts (a
+    candidate: the optimiser keeps it only where its masks do better too) -- for the film dimension
     (``nets="film"``, the default), for every dimension (``"all"``) or none (``"none"``); where no net
     applies and ``film_latin``, the best Latin set for the film dimension at 4 and 6 spp.
     """

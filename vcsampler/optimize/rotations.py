@@ -119,6 +119,7 @@ class TrainingConfig:
     nets: str = "film"            #: dimensions that move searched (0,m,2)-nets where they beat the lattice:
     #:                               "film" (position), "all", "none"
     net_candidates: int = NET_CANDIDATES  #: Owen scrambles the net search compares
+    net_check: bool = True        #: keep a film net only where its optimised mask also measures better
     masks_1d: int = 0             #: 1D masks per count (0: the 1D dimensions read the rank mask)
     iterations_1d: int = 1_000_000  #: proposed swaps per 1D mask
     steps_1d: int = 256           #: 1D steps per 1D mask, at stratified levels
@@ -142,8 +143,9 @@ class TrainingConfig:
                     or (name == "sigma" and v == 0):
                 raise ValueError(f"{name} must be a finite number {'> 0' if name == 'sigma' else '>= 0'}, "
                                  f"got {v!r}")
-        if not isinstance(self.film_latin, bool):
-            raise ValueError(f"film_latin must be True or False, got {self.film_latin!r}")
+        for name in ("film_latin", "net_check"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if self.nets not in NET_DIMENSIONS:
             raise ValueError(f"nets must be one of {', '.join(map(repr, NET_DIMENSIONS))}, got {self.nets!r}")
         if self.edges + self.bumps == 0:
@@ -274,6 +276,39 @@ def _optimize_mask(n: int, k: int, cfg: TrainingConfig, bases: tuple | None = No
     return a.reshape(cfg.side, cfg.side), {"energy_initial": e0, "energy": e1, "accepted": acc}
 
 
+def _film_mask(n: int, cfg: TrainingConfig, bases: tuple | None = None):
+    """Mask 0 and the film base set it moves: ``(mask, stats, film base set)``.
+
+    Where the net search offers a net for the film dimension (:func:`count_bases`), mask 0 is optimised
+    for the net *and* for the set the film would move without it (the lattice, or the Latin set), and
+    the one whose optimised mask has the lower energy on held-out integrands (256 fresh random edges
+    and 64 bumps: the squared error after the filter, plain error included) is kept -- the base set
+    chosen per sample count by the measure the masks are optimised for.  With the defaults the net is
+    kept at 4 spp (the Latin set's held-out energy is 15 % higher); at 8 and 16 the net's plain error
+    is lower, but the lattice's masks arrange theirs better (held-out energy 12 and 10 % lower), which
+    the harness's held-out scenes confirm (docs/rotations.md).
+    """
+    bases = bases or count_bases(n, cfg)
+    a, st = _optimize_mask(n, 0, cfg, bases)
+    if bases[0].box is None or not cfg.net_check:
+        return a, st, bases[0]
+    alt = base_sets(n, cfg.film_latin, "none", cfg.net_candidates, cfg.seed)
+    b, st_alt = _optimize_mask(n, 0, cfg, alt)
+    rng = np.random.default_rng([cfg.seed, n, 0, 0xC0DE])
+    fams = [integrands.edges(256, rng), integrands.bumps(64, rng)]
+    kinds = np.concatenate([np.full(len(f), f.kernel) for f in fams])
+
+    def held_out(base, mask):
+        table = np.concatenate([integrands.error_table(value_sets(base, cfg.side), f) for f in fams], axis=1)
+        return anneal.energy(table, kinds, mask.ravel(), cfg.side, cfg.sigma)
+
+    e_net, e_alt = held_out(bases[0], a), held_out(alt[0], b)
+    choice = {"film_net": bases[0].name, "film_other": alt[0].name, "heldout_net": e_net, "heldout_other": e_alt}
+    if e_net <= e_alt:
+        return a, {**st, **choice}, bases[0]
+    return b, {**st_alt, **choice}, alt[0]
+
+
 def strata_sets(n: int, side: int) -> np.ndarray:
     """``(side^2, n)``: the 1D stratified set ``(k + u) / n`` of every value ``v`` (``u = (v + 1/2) / side^2``)."""
     u = (np.arange(side * side) + 0.5) / (side * side)
@@ -298,15 +333,19 @@ def optimize_count(n: int, config: TrainingConfig | None = None) -> tuple[Rotati
     n = _check_count(n)
     cfg = config or TrainingConfig()
     masks, masks_1d, stats = [], [], []
+    bases = count_bases(n, cfg)
     for k in range(cfg.masks):
-        a, st = _optimize_mask(n, k, cfg)
+        if k == 0:
+            a, st, film = _film_mask(n, cfg, bases)
+        else:
+            a, st = _optimize_mask(n, k, cfg, bases)
         masks.append(a)
         stats.append(st)
     for j in range(cfg.masks_1d):
         a, st = _optimize_mask_1d(n, j, cfg)
         masks_1d.append(a)
         stats.append(st)
-    return _masks(n, masks, masks_1d, cfg), stats
+    return _masks(n, masks, masks_1d, cfg, (film, bases[1])), stats
 
 
 def _masks(n: int, arrays, arrays_1d, cfg: TrainingConfig, bases: tuple | None = None) -> RotationMasks:
@@ -323,14 +362,21 @@ def _bases_worker(n, cfg_dict):
 
 
 def _worker(n, k, cfg_dict, bases=None):
-    """Task ``(n, k)``: 2D mask ``k`` for ``k >= 0``, 1D mask ``-1 - k`` for ``k < 0``."""
+    """Task ``(n, k)``: 2D mask ``k`` for ``k >= 0``, 1D mask ``-1 - k`` for ``k < 0``; returns
+    ``(n, k, mask, stats, film base set)`` (the last for ``k = 0`` only, else None)."""
     import numba
     numba.set_num_threads(1)
     t = time.perf_counter()
     cfg = TrainingConfig(**cfg_dict)
-    a, st = _optimize_mask(n, k, cfg, bases) if k >= 0 else _optimize_mask_1d(n, -1 - k, cfg)
+    film = None
+    if k == 0:
+        a, st, film = _film_mask(n, cfg, bases)
+    elif k > 0:
+        a, st = _optimize_mask(n, k, cfg, bases)
+    else:
+        a, st = _optimize_mask_1d(n, -1 - k, cfg)
     st["seconds"] = time.perf_counter() - t
-    return n, k, a, st
+    return n, k, a, st, film
 
 
 @dataclass(frozen=True)
@@ -426,14 +472,15 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=len(tasks), desc="rotation masks", unit="mask")
-    out, stats = {}, {}
+    out, stats, films = {}, {}, {}
     searched = [n for n in counts if cfg.nets != "none" and n >= 2 and n & (n - 1) == 0]
     try:
         if jobs == 1:
             bases = {n: count_bases(n, cfg) for n in counts}
             results = (_worker(n, k, asdict(cfg), bases[n]) for n, k in tasks)
-            for n, k, a, st in results:
+            for n, k, a, st, film in results:
                 out[(n, k)], stats[(n, k)] = a, st
+                films[n] = film if k == 0 else films.get(n)
                 bar and bar.update()
         else:
             with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
@@ -442,14 +489,15 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
                 bases.update({n: count_bases(n, cfg) for n in counts if n not in bases})
                 futs = [pool.submit(_worker, n, k, asdict(cfg), bases[n]) for n, k in tasks]
                 for fut in futs:
-                    n, k, a, st = fut.result()
+                    n, k, a, st, film = fut.result()
                     out[(n, k)], stats[(n, k)] = a, st
+                    films[n] = film if k == 0 else films.get(n)
                     bar and bar.update()
     finally:
         if bar is not None:
             bar.close()
     by = {n: _masks(n, [out[(n, k)] for k in range(cfg.masks)],
-                    [out[(n, -1 - j)] for j in range(cfg.masks_1d)], cfg, bases[n]) for n in counts}
+                    [out[(n, -1 - j)] for j in range(cfg.masks_1d)], cfg, (films[n], bases[n][1])) for n in counts}
     return RotationSet(cfg, by, {f"{n}/{k if k >= 0 else f'1d{-1 - k}'}": st for (n, k), st in stats.items()})
 
 

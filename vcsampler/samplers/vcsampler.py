@@ -85,9 +85,9 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
     filter on random edges, image-row/column edges and smooth bumps (:mod:`vcsampler.optimize`),
     mask 0 for the film position (dimension 0) and masks 1-3 in turn for the later 2D dimensions.
     The masks come with their own base sets (:mod:`vcsampler.optimize.bases`): for the film dimension,
-    at the powers of two where it integrates edges and bumps better (4, 8, 16 in the shipped set), a searched
-    (0,m,2)-net ``q`` instead of the lattice, moved by the digital shift ``q xor (u_x >> a, u_y >> b)``
-    inside its ``2^-a x 2^-b`` boxes, and at 6 spp a Latin set.
+    where it integrates edges and bumps better and its mask measures better (4 spp in the shipped set),
+    a searched (0,m,2)-net ``q`` instead of the lattice, moved by the digital shift
+    ``q xor (u_x >> a, u_y >> b)`` inside its ``2^-a x 2^-b`` boxes, and at 6 spp a Latin set.
     They make the error itself blue noise, jointly in both coordinates and along the lattice's own
     error frequencies; the two independently shifted scalar masks of ``rotations = mask`` are blue
     per coordinate only.  Counts the set has no masks for (the shipped set: 1-64, 128, 256) use
