@@ -64,8 +64,8 @@ from ..points.lattice import korobov_generator, reduced_basis
 from ..points.scramble import owen_scramble
 from ..points.sobol import sobol_02
 
-__all__ = ["BaseSet", "lattice_base", "latin_base", "net_base", "base_sets", "FILM_LATIN", "NET_CANDIDATES",
-           "NET_DIMENSIONS"]
+__all__ = ["BaseSet", "lattice_base", "latin_base", "net_base", "base_sets", "check_nets", "FILM_LATIN",
+           "NET_CANDIDATES", "NET_DIMENSIONS"]
 
 #: Owen scrambles of the Sobol' net the search of :func:`net_base` compares
 NET_CANDIDATES = 1024
@@ -215,6 +215,13 @@ def net_base(n: int, candidates: int = NET_CANDIDATES, seed: int = 0) -> BaseSet
 NET_DIMENSIONS = ("film", "all", "none")
 
 
+def check_nets(nets) -> str:
+    """``nets`` if it is one of :data:`NET_DIMENSIONS`, else ValueError naming the choices."""
+    if nets not in NET_DIMENSIONS:
+        raise ValueError(f"nets must be one of {', '.join(map(repr, NET_DIMENSIONS))}, got {nets!r}")
+    return nets
+
+
 @lru_cache(maxsize=64)
 def base_sets(n: int, film_latin: bool = True, nets: str = "film", candidates: int = NET_CANDIDATES,
               seed: int = 0) -> tuple[BaseSet, BaseSet]:
@@ -226,8 +233,7 @@ def base_sets(n: int, film_latin: bool = True, nets: str = "film", candidates: i
     (``nets="film"``, the default), for every dimension (``"all"``) or none (``"none"``); where no net
     applies and ``film_latin``, the best Latin set for the film dimension at 4 and 6 spp.
     """
-    if nets not in NET_DIMENSIONS:
-        raise ValueError(f"nets must be one of {', '.join(map(repr, NET_DIMENSIONS))}, got {nets!r}")
+    check_nets(nets)
     lattice = lattice_base(n)
     net = None
     if nets != "none" and n >= 2 and n & (n - 1) == 0:

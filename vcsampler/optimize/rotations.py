@@ -69,6 +69,7 @@ import json
 import time
 import zipfile
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import ExitStack
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from multiprocessing import get_context
@@ -79,7 +80,7 @@ import numpy as np
 from ..io import atomic_write
 from ..validation import check_seed
 from . import anneal, integrands
-from .bases import NET_CANDIDATES, NET_DIMENSIONS, BaseSet, base_sets, lattice_base
+from .bases import NET_CANDIDATES, BaseSet, base_sets, check_nets, lattice_base
 
 __all__ = ["TrainingConfig", "RotationMasks", "RotationSet", "DEFAULT_COUNTS", "value_sets", "lattice_sets",
            "initial_assignment", "optimize_count", "optimize_rotations", "default_rotations",
@@ -146,8 +147,7 @@ class TrainingConfig:
         for name in ("film_latin", "net_check"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
-        if self.nets not in NET_DIMENSIONS:
-            raise ValueError(f"nets must be one of {', '.join(map(repr, NET_DIMENSIONS))}, got {self.nets!r}")
+        check_nets(self.nets)
         if self.edges + self.bumps == 0:
             raise ValueError("edges + bumps must be at least 1 (the masks need integrands to train on)")
         if self.masks_1d and self.steps_1d + self.waves_1d == 0:
@@ -332,24 +332,26 @@ def optimize_count(n: int, config: TrainingConfig | None = None) -> tuple[Rotati
     """Optimise the ``config.masks`` masks of sample count ``n``; returns the masks and per-mask stats."""
     n = _check_count(n)
     cfg = config or TrainingConfig()
-    masks, masks_1d, stats = [], [], []
     bases = count_bases(n, cfg)
-    for k in range(cfg.masks):
-        if k == 0:
-            a, st, film = _film_mask(n, cfg, bases)
-        else:
-            a, st = _optimize_mask(n, k, cfg, bases)
-        masks.append(a)
-        stats.append(st)
-    for j in range(cfg.masks_1d):
-        a, st = _optimize_mask_1d(n, j, cfg)
-        masks_1d.append(a)
-        stats.append(st)
-    return _masks(n, masks, masks_1d, cfg, (film, bases[1])), stats
+    done = {k: _optimize_task(n, k, cfg, bases) for k in range(cfg.masks)}
+    done.update({-1 - j: _optimize_task(n, -1 - j, cfg, bases) for j in range(cfg.masks_1d)})
+    masks = _masks(n, [done[k][0] for k in range(cfg.masks)], [done[-1 - j][0] for j in range(cfg.masks_1d)],
+                   (done[0][2], bases[1]))
+    return masks, [done[k][1] for k in range(cfg.masks)] + [done[-1 - j][1] for j in range(cfg.masks_1d)]
 
 
-def _masks(n: int, arrays, arrays_1d, cfg: TrainingConfig, bases: tuple | None = None) -> RotationMasks:
-    film, shading = bases or count_bases(n, cfg)
+def _optimize_task(n: int, k: int, cfg: TrainingConfig, bases: tuple):
+    """Mask ``k`` of count ``n`` (2D for ``k >= 0``, 1D mask ``-1 - k`` for ``k < 0``): ``(mask, stats,
+    film base set)``, the last the set mask 0 moves (None for the other masks)."""
+    if k == 0:
+        return _film_mask(n, cfg, bases)
+    if k > 0:
+        return (*_optimize_mask(n, k, cfg, bases), None)
+    return (*_optimize_mask_1d(n, -1 - k, cfg), None)
+
+
+def _masks(n: int, arrays, arrays_1d, bases: tuple) -> RotationMasks:
+    film, shading = bases
     v1 = np.stack(arrays_1d).astype(np.uint16) if len(arrays_1d) else None
     return RotationMasks(n, np.stack(arrays).astype(np.uint16), film, shading, v1).check()
 
@@ -367,14 +369,7 @@ def _worker(n, k, cfg_dict, bases=None):
     import numba
     numba.set_num_threads(1)
     t = time.perf_counter()
-    cfg = TrainingConfig(**cfg_dict)
-    film = None
-    if k == 0:
-        a, st, film = _film_mask(n, cfg, bases)
-    elif k > 0:
-        a, st = _optimize_mask(n, k, cfg, bases)
-    else:
-        a, st = _optimize_mask_1d(n, -1 - k, cfg)
+    a, st, film = _optimize_task(n, k, TrainingConfig(**cfg_dict), bases)
     st["seconds"] = time.perf_counter() - t
     return n, k, a, st, film
 
@@ -475,29 +470,27 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
     out, stats, films = {}, {}, {}
     searched = [n for n in counts if cfg.nets != "none" and n >= 2 and n & (n - 1) == 0]
     try:
-        if jobs == 1:
-            bases = {n: count_bases(n, cfg) for n in counts}
-            results = (_worker(n, k, asdict(cfg), bases[n]) for n, k in tasks)
-            for n, k, a, st, film in results:
-                out[(n, k)], stats[(n, k)] = a, st
-                films[n] = film if k == 0 else films.get(n)
-                bar and bar.update()
-        else:
-            with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+        with ExitStack() as stack:
+            if jobs == 1:
+                bases = {n: count_bases(n, cfg) for n in counts}
+                results = (_worker(n, k, asdict(cfg), bases[n]) for n, k in tasks)
+            else:
+                pool = stack.enter_context(ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")))
                 # the net searches first (largest first), then every mask with its count's base sets
                 bases = dict(pool.map(_bases_worker, sorted(searched, reverse=True), [asdict(cfg)] * len(searched)))
                 bases.update({n: count_bases(n, cfg) for n in counts if n not in bases})
                 futs = [pool.submit(_worker, n, k, asdict(cfg), bases[n]) for n, k in tasks]
-                for fut in futs:
-                    n, k, a, st, film = fut.result()
-                    out[(n, k)], stats[(n, k)] = a, st
-                    films[n] = film if k == 0 else films.get(n)
-                    bar and bar.update()
+                results = (fut.result() for fut in futs)
+            for n, k, a, st, film in results:
+                out[(n, k)], stats[(n, k)] = a, st
+                if k == 0:
+                    films[n] = film
+                bar and bar.update()
     finally:
         if bar is not None:
             bar.close()
     by = {n: _masks(n, [out[(n, k)] for k in range(cfg.masks)],
-                    [out[(n, -1 - j)] for j in range(cfg.masks_1d)], cfg, (films[n], bases[n][1])) for n in counts}
+                    [out[(n, -1 - j)] for j in range(cfg.masks_1d)], (films[n], bases[n][1])) for n in counts}
     return RotationSet(cfg, by, {f"{n}/{k if k >= 0 else f'1d{-1 - k}'}": st for (n, k), st in stats.items()})
 
 

@@ -133,11 +133,8 @@ from .base import PropertyReader, ScreenParameters, ScreenSampler, pixel_key
 DEFAULT_MASK_SIZE = 128
 
 
-class Pattern(str, enum.Enum):
-    """The per-pixel base set of the 2D dimensions (property ``pattern``)."""
-
-    LATTICE = "lattice"   # Korobov rank-1 lattice, shifted inside one lattice cell (any sample count)
-    NET = "net"           # (0,m,2)-net of the first 2^m Sobol' points, strata digitally shifted per pixel
+class _Option(str, enum.Enum):
+    """A string-valued plugin option: prints as its value; :meth:`_parse` checks a property string."""
 
     def __str__(self):
         return self.value
@@ -145,17 +142,31 @@ class Pattern(str, enum.Enum):
     __format__ = str.__format__
 
     @classmethod
-    def parse(cls, value) -> Pattern:
-        """The pattern named ``value``; ValueError for an unknown or retired name."""
+    def _names(cls) -> str:
+        return ", ".join(repr(p.value) for p in cls)
+
+    @classmethod
+    def _parse(cls, prop: str, value):
         try:
             return cls(value)
         except ValueError:
-            pass
-        names = ", ".join(repr(p.value) for p in cls)
+            raise ValueError(f"vcsampler: property {prop!r} must be one of {cls._names()}, got {value!r}") from None
+
+
+class Pattern(_Option):
+    """The per-pixel base set of the 2D dimensions (property ``pattern``)."""
+
+    LATTICE = "lattice"   # Korobov rank-1 lattice, shifted inside one lattice cell (any sample count)
+    NET = "net"           # (0,m,2)-net of the first 2^m Sobol' points, strata digitally shifted per pixel
+
+    @classmethod
+    def parse(cls, value) -> Pattern:
+        """The pattern named ``value``; ValueError for an unknown or retired name."""
         if value in RETIRED_PATTERNS:
             raise ValueError(f"vcsampler: pattern {value!r} was retired (it lost to 'lattice' and 'net' on "
-                             f"every measure, see docs/samplers.md); property 'pattern' must be one of {names}")
-        raise ValueError(f"vcsampler: property 'pattern' must be one of {names}, got {value!r}")
+                             f"every measure, see docs/samplers.md); property 'pattern' must be one of "
+                             f"{cls._names()}")
+        return cls._parse("pattern", value)
 
 
 #: base sets of earlier versions, rotated over the whole torus: blue noise at 1 spp only (docs/samplers.md)
@@ -181,24 +192,16 @@ def resolve_mask(path=None, size=DEFAULT_MASK_SIZE, sigma=1.5, seed=0) -> RankMa
     return _generated_mask(size, check_sigma(sigma), check_seed(seed))
 
 
-class Rotations(str, enum.Enum):
+class Rotations(_Option):
     """Where the 2D dimensions' rotations come from (property ``rotations``)."""
 
     OPTIMIZED = "optimized"  # the optimised rotation masks of the sample count (vcsampler.optimize)
     MASK = "mask"            # two toroidally shifted copies of the rank mask, one per coordinate
 
-    def __str__(self):
-        return self.value
-
-    __format__ = str.__format__
-
     @classmethod
     def parse(cls, value) -> Rotations:
-        try:
-            return cls(value)
-        except ValueError:
-            names = ", ".join(repr(p.value) for p in cls)
-            raise ValueError(f"vcsampler: property 'rotations' must be one of {names}, got {value!r}") from None
+        """The rotation source named ``value``; ValueError otherwise."""
+        return cls._parse("rotations", value)
 
 
 DEFAULT_ROTATIONS = Rotations.OPTIMIZED
