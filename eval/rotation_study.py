@@ -8,11 +8,12 @@ with the shipped configuration except for the one change):
   edges for the film mask), lattices everywhere;
 * ``per-pair``       -- mask 0 trained for the film position (plus row and column image edges);
 * ``latin film``     -- + Latin base sets for the film where lattices are degenerate (4 and 6 spp);
-* ``film nets``      -- + searched (0,m,2)-nets for the film at every power of two where they integrate
-  edges and bumps better than the lattice (4, 8, 16 spp), digitally shifted inside their boxes;
-* ``shipped``        -- the default: film nets only where the optimised mask also measures better on
-  held-out integrands (4 spp); dimensions past the four masks reuse masks 1-3 under their own offsets;
-* ``nets everywhere`` -- film nets, and every other 2D dimension moves the net too;
+* ``film net at 4``  -- + a searched (0,m,2)-net for the film, digitally shifted inside its boxes, where
+  the search offers one (4 and 16 spp) and the optimised mask also has the lower held-out blurred
+  energy (``net_check``: 4 spp only; the previous version);
+* ``shipped``        -- the default: film nets wherever the search offers them (4 and 16 spp);
+  dimensions past the four masks reuse masks 1-3 under their own offsets;
+* ``nets everywhere`` -- film nets, and every other 2D dimension moves the net too (4 and 16 spp);
 * ``filter 2 px``    -- as shipped, but the energy's Gaussian is 2 px instead of 1;
 * ``rank mask past 4`` -- as shipped, but dimensions from 4 on read the rank mask (the 0.1 scheme);
 * ``net``            -- ``pattern=net``: the rank mask with the (0,m,2)-net base set;
@@ -39,9 +40,9 @@ VARIANTS = {  # label -> (TrainingConfig changes or None, extra plugin options)
     "joint": ({"axis_steps": 0, "film_latin": False, "nets": "none"}, ""),
     "per-pair": ({"film_latin": False, "nets": "none"}, ""),
     "latin film": ({"nets": "none"}, ""),
-    "film nets": ({"net_check": False}, ""),
+    "film net at 4": ({"net_check": True}, ""),
     "shipped": (None, ""),
-    "nets everywhere": ({"nets": "all", "net_check": False}, ""),
+    "nets everywhere": ({"nets": "all"}, ""),
     "filter 2 px": ({"sigma": 2.0}, ""),
     "rank mask past 4": (None, "optimized_dimensions=4"),
     "net": (None, "pattern=net"),

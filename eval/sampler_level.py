@@ -46,8 +46,7 @@ SIZE = 64
 def families(seed: int = 20261215):
     from vcsampler.optimize import integrands
     rng = np.random.default_rng(seed)
-    lo, hi = np.sort(rng.random((2, 256, 2)), axis=0)
-    boxes = np.stack([lo[:, 0], hi[:, 0], lo[:, 1], hi[:, 1]], axis=1)  # (x0, x1, y0, y1)
+    boxes = integrands.rectangles(256, rng)
     return {"edges 0-1": (0, integrands.edges(512, rng)), "edges 2-3": (1, integrands.edges(512, rng)),
             "bumps 2-3": (1, integrands.bumps(128, rng)), "boxes 2-3": (1, boxes),
             "products": (None, (integrands.edges(192, rng), integrands.edges(192, rng)))}
@@ -66,14 +65,7 @@ def errors(samples, fams):
     h, w, n, _ = samples.shape
     out = {}
     for name, (pair, fam) in fams.items():
-        if isinstance(fam, np.ndarray):  # axis-aligned rectangles (x0, x1, y0, y1)
-            s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
-            x, y = s[None, :, :, 0], s[None, :, :, 1]
-            b = fam[:, :, None, None]
-            inside = (x >= b[:, 0]) & (x < b[:, 1]) & (y >= b[:, 2]) & (y < b[:, 3])
-            area = (fam[:, 1] - fam[:, 0]) * (fam[:, 3] - fam[:, 2])
-            out[name] = (inside.mean(axis=2) - area[:, None]).reshape(-1, h, w)
-        elif pair is not None:
+        if pair is not None:
             s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
             out[name] = integrands.error_table(s, fam).T.reshape(-1, h, w).astype(np.float64)
         else:

@@ -24,7 +24,7 @@ def _grid(res=1024):
 
 # ---- integrands ------------------------------------------------------------------------------------
 
-def test_edge_and_bump_integrals_are_exact():
+def test_integrals_are_exact():
     """Exact integrals against a 1024^2 midpoint rule (error <= ~1/1024 for edges, ~1e-6 for bumps)."""
     rng = np.random.default_rng(3)
     e = integrands.edges(40, rng)
@@ -43,19 +43,29 @@ def test_edge_and_bump_integrals_are_exact():
         assert abs((np.exp(a * t) * np.cos(b * t + c)).mean() - val) < 1e-8
     st = integrands.steps_1d(5, rng)
     assert np.allclose(st.integrals, st.params[:, 0])
+    # rectangles: exact areas; disks: the part inside the square (disks crossing its sides included)
+    q = integrands.rectangles(20, rng)
+    for (x0, x1, y0, y1), area in zip(q.params, q.integrals):
+        assert x0 <= x1 and y0 <= y1 and abs(((x0 <= x) & (x < x1) & (y0 <= y) & (y < y1)).mean() - area) < 3e-3
+    d = integrands.disks(30, rng)
+    assert np.any((d.params[:, :2] - d.params[:, 2:] < 0) | (d.params[:, :2] + d.params[:, 2:] > 1))
+    for (cx, cy, r), area in zip(d.params, d.integrals):
+        assert abs((((x - cx) ** 2 + (y - cy) ** 2) < r * r).mean() - area) < 2e-3
 
 
 def test_error_table_matches_direct_evaluation():
     rng = np.random.default_rng(4)
     pts = rng.random((7, 5, 2))
-    for fam in (integrands.edges(9, rng, weight=2.0), integrands.bumps(6, rng)):
+    direct = {"edge": lambda p, x, y: (p[0] * x + p[1] * y < p[2]).astype(float),
+              "bump": lambda p, x, y: np.exp(-0.5 * (((x - p[0]) / p[2]) ** 2 + ((y - p[1]) / p[3]) ** 2)),
+              "box": lambda p, x, y: ((p[0] <= x) & (x < p[1]) & (p[2] <= y) & (y < p[3])).astype(float),
+              "disk": lambda p, x, y: ((x - p[0]) ** 2 + (y - p[1]) ** 2 < p[2] ** 2).astype(float)}
+    for fam in (integrands.edges(9, rng, weight=2.0), integrands.bumps(6, rng), integrands.rectangles(6, rng),
+                integrands.disks(6, rng, weight=0.5)):
         t = integrands.error_table(pts, fam)
         for v in range(7):
             for f in range(len(fam)):
-                p = fam.params[f]
-                x, y = pts[v, :, 0], pts[v, :, 1]
-                vals = ((p[0] * x + p[1] * y < p[2]).astype(float) if fam.kind == "edge" else
-                        np.exp(-0.5 * (((x - p[0]) / p[2]) ** 2 + ((y - p[1]) / p[3]) ** 2)))
+                vals = direct[fam.kind](fam.params[f], pts[v, :, 0], pts[v, :, 1])
                 assert t[v, f] == pytest.approx(fam.weight * (vals.mean() - fam.integrals[f]), abs=1e-6)
     with pytest.raises(ValueError, match="points must be"):
         integrands.error_table(np.zeros((3, 2)), fam)
@@ -270,23 +280,25 @@ def test_shipped_set():
     m = rset.get(16)
     assert m.values.shape == (4, 64, 64) and m.side == 64 and m.masks == 4
     assert m.values_1d is None  # the 1D dimensions read the rank mask
-    # the film dimension: a searched net at 4 spp, lattices at 8 and 16 (their masks measured better)
-    assert rset.get(4).film.box is not None and rset.get(4).film.check_tiling()
-    assert rset.get(8).film.box is None and rset.get(16).film.box is None
+    # the film dimension: searched nets at 4 and 16 spp, the lattice at 8 (worse on pixel-sized disks)
+    for n in (4, 16):
+        assert rset.get(n).film.box is not None and rset.get(n).film.check_tiling()
+    assert rset.get(8).film.box is None and all(rset.get(n).shading.box is None for n in rset.counts)
 
 
 def test_base_sets():
-    """Lattices at the other counts, with Latin film sets at 6; at 4, 8 and 16 the searched nets, one
-    point in every elementary interval of area 1/n (a (0,m,2)-net); the fixed-point points are exact and
-    every base set has perfectly stratified projections."""
-    for n in (1, 2, 3, 4, 5, 6, 8, 13, 16):
+    """Lattices at the other counts, with Latin film sets at 6; at 4 and 16 the searched nets (at 8 the
+    net loses to the lattice on pixel-sized disks), one point in every elementary interval of area 1/n
+    (a (0,m,2)-net); the fixed-point points are exact and every base set has perfectly stratified
+    projections."""
+    for n in (1, 2, 3, 4, 5, 6, 8, 13, 16, 32):
         film, shading = bases.base_sets(n)
-        net = n in (4, 8, 16)
+        net = n in (4, 16)
         assert (film.box is not None) == net and shading.box is None
         assert shading.basis is not None or n == 1
         assert (film.basis is None) == (n in (1, 6) or net)
-        if net:  # nets="all": the same net for every dimension
-            assert all(b.name == film.name for b in bases.base_sets(n, nets="all"))
+        if net:  # nets="all": the same net for every dimension where it beats the lattice too
+            assert bases.base_sets(n, nets="all")[0].name == film.name
         for b in (film, shading):
             assert b.check_tiling()
             fx = b.fixed_points()
@@ -301,7 +313,7 @@ def test_base_sets():
     assert bases.base_sets(6)[0].name == "latin 0,2,4,1,5,3"
     assert bases.base_sets(4, nets="none")[0].name == "latin 0,2,3,1"
     # deterministic: a fresh search finds the same net
-    assert np.array_equal(bases.net_base.__wrapped__(8).points, bases.base_sets(8)[0].points)
+    assert np.array_equal(bases.net_base.__wrapped__(8).points, bases.net_base(8).points)
     with pytest.raises(ValueError, match="nets"):
         bases.base_sets(8, nets="some")
     with pytest.raises(ValueError, match="permutation"):
@@ -322,7 +334,7 @@ def test_net_shifts_stay_in_the_box_and_tile_the_square():
     uniformly, which with the uniform point index makes every sample uniform."""
     side = 16
     for n in (4, 8, 16):
-        net = bases.base_sets(n)[0]
+        net = bases.net_base(n)
         a, b = net.box
         m = n.bit_length() - 1
         sets = rotations.value_sets(net, side)  # (side^2, n, 2)

@@ -250,10 +250,10 @@ def test_hand_set_film_size_must_match_the_film(mi, vs, position_scene):
 
 
 @pytest.mark.parametrize("name,extra,spp", [("zsobol", {}, 16), ("vcsampler", {"pattern": "net", "mask_size": 64}, 16),
-                                            ("vcsampler", {"mask_size": 64}, 4)])
+                                            ("vcsampler", {"mask_size": 64}, 4), ("vcsampler", {"mask_size": 64}, 16)])
 def test_pixel_sets_are_nets(mi, name, extra, spp):
-    """zsobol, vcsampler 'net' and the default vcsampler at 4 spp (its optimised masks move a (0,2,2)-net
-    in the film dimension there): the samples of each pixel are a (0,m,2)-net in a 2D dimension (one
+    """zsobol, vcsampler 'net' and the default vcsampler at 4 and 16 spp (its optimised masks move a
+    (0,m,2)-net in the film dimension there): the samples of each pixel are a (0,m,2)-net in a 2D dimension (one
     point in every elementary interval of area 1/spp) -- for the default, dimension 0."""
     s = _sampler(mi, name, spp, 4, 4, **extra)
     m = spp.bit_length() - 1

@@ -30,17 +30,15 @@ values, XOR with a uniform ``d`` maps point ``q`` to a uniform position of *its*
 Which set a dimension gets (:func:`base_sets`), by measurement (``eval/sampler_level.py``,
 ``eval/base_sets.py``, the harness study of ``docs/rotations.md``):
 
-* the **film-position dimension** may move the searched net at the powers of two where it integrates
-  both random edges and smooth bumps better than the lattice under random shifts (the comparison is
-  part of the search: 4, 8 and 16 spp with the default search; at 2 spp the net wins on edges but
-  loses on bumps, from 32 spp on it loses on edges).  Whether it does is decided after the masks are
-  optimised, by their held-out blurred error (:func:`vcsampler.optimize.rotations.optimize_count`):
-  with the defaults at 4 spp only.  The film's integrands are image edges of every orientation inside
-  the pixel, which change from pixel to pixel, so the plain error counts most there: at 4 spp the
-  net's is 1.45x below the lattice's and 1.08x below the best other sampler's (``edges 0-1`` of
-  ``eval/sampler_level.py``).  At 8 and 16 spp its plain error is 1.1-1.2x below the lattice's too,
-  but the lattice's optimised masks leave a 10-12 % lower blurred error, and the net is weaker on
-  pixel-sized disks (bright sub-pixel lights: the held-out ``plates`` scene);
+* the **film-position dimension** moves the searched net at the powers of two where it integrates
+  fresh random edges, smooth bumps and pixel-sized disks better than the set the film would move
+  otherwise, under random shifts (:func:`base_sets`): 4 and 16 spp with the default search (at 2 spp
+  the net loses on bumps and disks, at 8 and from 32 spp on it loses on disks -- bright sub-pixel
+  lights, highlights, out-of-focus disks: with a film net at 8 spp the held-out ``plates`` scene had
+  4x the lattice's MSE).  The film's integrands are image edges of every orientation inside the
+  pixel, which change from pixel to pixel, so the plain error counts most there: at 4 spp the net's
+  is 1.45x below the lattice's and 1.08x below the best other sampler's (``edges 0-1`` of
+  ``eval/sampler_level.py``), at 16 spp 1.2x below the lattice's;
 * elsewhere the film dimension moves the lattice, or the best Latin set at 4 and 6 spp, where every lattice
   of ``n`` points is degenerate (for ``n = 2, 4, 6`` the only generators coprime to ``n`` are ``1``
   and ``n - 1``: a diagonal line, whose error on edges along it is that of a single point; found by
@@ -51,7 +49,10 @@ Which set a dimension gets (:func:`base_sets`), by measurement (``eval/sampler_l
   warps (piecewise-constant 2D distributions, environment-map importance sampling) make of a region
   of their domain -- 1.2-1.4x better at 2-8 spp (``boxes 2-3`` of ``eval/sampler_level.py``), and on
   the scenes lit by an HDR environment map nets in every dimension doubled the MSE at 8 spp
-  (``nets="all"``, kept as an option of the study).
+  (``nets="all"``, kept as an option of the study).  Nets searched with rectangles in their score
+  (still 1.1-1.3x worse than the lattice on them at 8-32 spp) were no better on the scenes: blurred
+  MSE 1.47x on ``envmap`` at 8 spp and 1.29-1.33x on ``bokeh`` at 8-16, 0.92-0.93x on ``soft_shadow``
+  and ``dof_motion`` at 16 (64 px, 16 seeds).
 """
 from __future__ import annotations
 
@@ -222,27 +223,38 @@ def check_nets(nets) -> str:
     return nets
 
 
+def _offer_families(n: int, seed: int):
+    """Fresh integrands for the offer test of :func:`base_sets` (not those the search picked its net by):
+    1024 random edges, 128 bumps and 1024 disks of radius 0.1-0.6 -- small lights, highlights and
+    out-of-focus disks about the size of a pixel -- under 512 random shifts."""
+    from .integrands import bumps, disks, edges
+    rng = np.random.default_rng([seed, n, 0x0FFE])
+    return (edges(1024, rng), bumps(128, rng), disks(1024, rng)), rng.random((512, 2))
+
+
 @lru_cache(maxsize=64)
 def base_sets(n: int, film_latin: bool = True, nets: str = "film", candidates: int = NET_CANDIDATES,
               seed: int = 0) -> tuple[BaseSet, BaseSet]:
     """``(film, shading)``: the base set of the film-position dimension and of the other 2D dimensions.
 
-    The lattice, except: at powers of two the searched net (:func:`net_base`) when it integrates the
-    search's random edges and smooth bumps at least as well as the lattice under random shifts (a
-    candidate: the optimiser keeps it only where its masks do better too) -- for the film dimension
-    (``nets="film"``, the default), for every dimension (``"all"``) or none (``"none"``); where no net
-    applies and ``film_latin``, the best Latin set for the film dimension at 4 and 6 spp.
+    The lattice, or at 4 and 6 spp with ``film_latin`` the best Latin set for the film dimension, except
+    at powers of two, where the searched net (:func:`net_base`) replaces that set when it integrates
+    fresh random edges, smooth bumps *and* pixel-sized disks better than it under random shifts
+    (:func:`_offer_families`) -- for the film dimension (``nets="film"``, the default), for every
+    dimension (``"all"``) or none (``"none"``).  With the defaults the net is offered at 4 and 16 spp:
+    at 2 spp it is worse on bumps and disks, at 8 and from 32 spp on worse on disks (and from 32 on
+    edges).  The disks stand for what the held-out scene ``plates`` (a sub-pixel spherical light) showed:
+    there a film net at 8 spp had 4x the lattice's MSE.
     """
     check_nets(nets)
     lattice = lattice_base(n)
-    net = None
+    film = latin_base(n, FILM_LATIN[n]) if film_latin and n in FILM_LATIN else lattice
     if nets != "none" and n >= 2 and n & (n - 1) == 0:
         net = net_base(n, candidates, seed)
-        families, shifts = _search_families(n, seed, 2)
-        mse_net, mse_lattice = (_random_shift_mse(b, families, shifts) for b in (net, lattice))
-        if any(a > b for a, b in zip(mse_net, mse_lattice)):  # it must integrate edges and bumps better
-            net = None
-    if net is not None:
-        return net, net if nets == "all" else lattice
-    film = latin_base(n, FILM_LATIN[n]) if film_latin and n in FILM_LATIN else lattice
+        families, shifts = _offer_families(n, seed)
+        mse_net = _random_shift_mse(net, families, shifts)
+
+        def beats(other):  # lower error on every family
+            return all(a < b for a, b in zip(mse_net, _random_shift_mse(other, families, shifts)))
+        return (net if beats(film) else film), (net if nets == "all" and beats(lattice) else lattice)
     return film, lattice

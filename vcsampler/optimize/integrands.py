@@ -14,7 +14,13 @@ Samplers with Blue-Noise Error Distribution"), who add smooth ones.  The familie
   row sees the *same* sub-pixel integrand, so the optimiser scores them with a 1D filter along the
   row (:data:`~vcsampler.optimize.anneal.ROWS`) instead of the 2D one;
 * :func:`bumps` -- smooth separable Gaussians ``exp(-(x-mx)^2 / 2 sx^2 - (y-my)^2 / 2 sy^2)``, not
-  periodic on the torus (shading, light fall-off), exact integrals through ``erf``.
+  periodic on the torus (shading, light fall-off), exact integrals through ``erf``;
+* :func:`rectangles` -- axis-aligned boxes ``1[x0 <= x < x1] 1[y0 <= y < y1]``, what a renderer's
+  separable warps (piecewise-constant 2D distributions, environment-map sampling) make of a region;
+* :func:`disks` -- ``1[|p - c| < r]`` with ``r`` about the pixel's size, clipped to the square: small
+  bright lights, highlights and out-of-focus disks seen through the film position: the base-set
+  test of :func:`vcsampler.optimize.bases.base_sets` adds them to edges and bumps.  The masks are
+  trained on neither (``eval/sampler_level.py`` scores the samplers on rectangles).
 
 For the 1D dimensions (time, Russian roulette, lobe and light selection), :func:`steps_1d`
 (``1[x < t]``: the discrete choices) and :func:`waves_1d` (``exp(a x) cos(b x + c)``: smooth, not
@@ -34,14 +40,16 @@ import numpy as np
 
 from .anneal import AREA, COLUMNS, ROWS
 
-__all__ = ["Family", "edges", "axis_steps", "bumps", "steps_1d", "waves_1d", "error_table", "halfplane_areas"]
+__all__ = ["Family", "edges", "axis_steps", "bumps", "rectangles", "disks", "steps_1d", "waves_1d", "error_table",
+           "halfplane_areas"]
 
 
 @dataclass(frozen=True)
 class Family:
     """A batch of test integrands of one kind.
 
-    ``kind``: ``"edge"`` (``params`` rows ``(nx, ny, c)``: ``f = 1[nx x + ny y < c]``) or ``"bump"``
+    ``kind``: ``"edge"`` (``params`` rows ``(nx, ny, c)``: ``f = 1[nx x + ny y < c]``), ``"box"`` (rows
+    ``(x0, x1, y0, y1)``), ``"disk"`` (rows ``(cx, cy, r)``) or ``"bump"``
     (rows ``(mx, my, sx, sy)``); ``integrals``: exact integrals over the unit square; ``kernel``: how
     the optimiser filters their error images (:data:`AREA`, :data:`ROWS`, :data:`COLUMNS`);
     ``weight``: factor on their errors in the energy.
@@ -128,6 +136,35 @@ def bumps(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
     return Family("bump", params, integ, AREA, weight)
 
 
+def rectangles(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
+    """``count`` random axis-aligned rectangles ``1[x0 <= x < x1] 1[y0 <= y < y1]``, each pair of corners
+    sorted from two uniform points (kind ``"box"``, params rows ``(x0, x1, y0, y1)``): what the separable
+    warps of a renderer (piecewise-constant 2D distributions, environment-map importance sampling) make
+    of a region of their domain."""
+    lo, hi = np.sort(rng.random((2, count, 2)), axis=0)
+    params = np.stack([lo[:, 0], hi[:, 0], lo[:, 1], hi[:, 1]], axis=1)
+    return Family("box", params, (hi - lo).prod(axis=1), AREA, weight)
+
+
+def _clipped_disk_area(cx, cy, r, nodes: int = 4096) -> float:
+    """Area of the disk ``|p - c| < r`` inside the unit square: the chord lengths clipped to ``[0, 1]``,
+    integrated over ``y`` by the midpoint rule (error below 1e-6 for these radii)."""
+    y = (np.arange(nodes) + 0.5) / nodes
+    h = np.sqrt(np.maximum(r * r - (y - cy) ** 2, 0.0))
+    return float((np.clip(cx + h, 0.0, 1.0) - np.clip(cx - h, 0.0, 1.0)).sum() / nodes)
+
+
+def disks(count: int, rng: np.random.Generator, weight: float = 1.0, radius=(0.1, 0.6)) -> Family:
+    """``count`` random disks ``1[|p - c| < r]`` (kind ``"disk"``, params rows ``(cx, cy, r)``): centre
+    uniform in the square, radius uniform in ``radius`` -- a small light or highlight about the size of
+    a pixel, seen through the film-position dimension; exact integrals of the part inside the square."""
+    c = rng.uniform(0.0, 1.0, (count, 2))
+    r = rng.uniform(radius[0], radius[1], count)
+    params = np.concatenate([c, r[:, None]], axis=1)
+    integ = np.array([_clipped_disk_area(a, b, q) for a, b, q in params])
+    return Family("disk", params, integ, AREA, weight)
+
+
 def steps_1d(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
     """``count`` 1D steps ``1[x < t]``, the levels ``t`` stratified: one uniform in each ``[i, i+1) / count``
     (kind ``"step1"``, params rows ``(t,)``) -- a mask must serve every level, as the rank mask does."""
@@ -176,17 +213,32 @@ def _wave1_table(points, params, integrals, weight):
     return out
 
 
+#: 2D indicator integrands of :func:`_indicator_table`
+_INDICATORS = {"edge": 0, "box": 1, "disk": 2}
+
+
+@nb.njit(inline="always")
+def _inside(kind, p, x, y):
+    """Whether ``(x, y)`` is in the set ``p`` (a params row) of an indicator of kind 0 (half-plane
+    ``nx x + ny y < c``), 1 (rectangle ``[x0, x1) x [y0, y1)``) or 2 (disk ``|(x, y) - c| < r``)."""
+    if kind == 0:
+        return p[0] * x + p[1] * y < p[2]
+    if kind == 1:
+        return p[0] <= x < p[1] and p[2] <= y < p[3]
+    dx, dy = x - p[0], y - p[1]
+    return dx * dx + dy * dy < p[2] * p[2]
+
+
 @nb.njit(parallel=True, cache=True)
-def _edge_table(points, params, integrals, weight):
+def _indicator_table(points, params, integrals, weight, kind):
     V, n = points.shape[0], points.shape[1]
     F = params.shape[0]
     out = np.empty((V, F), dtype=np.float32)
     for v in nb.prange(V):
         for f in range(F):
-            nx, ny, c = params[f, 0], params[f, 1], params[f, 2]
             s = 0
             for k in range(n):
-                if nx * points[v, k, 0] + ny * points[v, k, 1] < c:
+                if _inside(kind, params[f], points[v, k, 0], points[v, k, 1]):
                     s += 1
             out[v, f] = weight * (s / n - integrals[f])
     return out
@@ -219,5 +271,7 @@ def error_table(points, family: Family) -> np.ndarray:
                          f"integrands, got shape {pts.shape}")
     params = np.ascontiguousarray(family.params, dtype=np.float64)
     integ = np.ascontiguousarray(family.integrals, dtype=np.float64)
-    kernel = {"edge": _edge_table, "bump": _bump_table, "step1": _step1_table, "wave1": _wave1_table}[family.kind]
+    if family.kind in _INDICATORS:
+        return _indicator_table(pts, params, integ, float(family.weight), _INDICATORS[family.kind])
+    kernel = {"bump": _bump_table, "step1": _step1_table, "wave1": _wave1_table}[family.kind]
     return kernel(pts, params, integ, float(family.weight))

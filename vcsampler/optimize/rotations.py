@@ -120,7 +120,9 @@ class TrainingConfig:
     nets: str = "film"            #: dimensions that move searched (0,m,2)-nets where they beat the lattice:
     #:                               "film" (position), "all", "none"
     net_candidates: int = NET_CANDIDATES  #: Owen scrambles the net search compares
-    net_check: bool = True        #: keep a film net only where its optimised mask also measures better
+    net_check: bool = False       #: keep a film net only where its optimised mask also has the lower
+    #:                               held-out blurred energy (off: the harness measured it rejecting the
+    #:                               net at 16 spp, where the scenes gain from it)
     masks_1d: int = 0             #: 1D masks per count (0: the 1D dimensions read the rank mask)
     iterations_1d: int = 1_000_000  #: proposed swaps per 1D mask
     steps_1d: int = 256           #: 1D steps per 1D mask, at stratified levels
@@ -279,14 +281,16 @@ def _optimize_mask(n: int, k: int, cfg: TrainingConfig, bases: tuple | None = No
 def _film_mask(n: int, cfg: TrainingConfig, bases: tuple | None = None):
     """Mask 0 and the film base set it moves: ``(mask, stats, film base set)``.
 
-    Where the net search offers a net for the film dimension (:func:`count_bases`), mask 0 is optimised
-    for the net *and* for the set the film would move without it (the lattice, or the Latin set), and
-    the one whose optimised mask has the lower energy on held-out integrands (256 fresh random edges
-    and 64 bumps: the squared error after the filter, plain error included) is kept -- the base set
-    chosen per sample count by the measure the masks are optimised for.  With the defaults the net is
-    kept at 4 spp (the Latin set's held-out energy is 15 % higher); at 8 and 16 the net's plain error
-    is lower, but the lattice's masks arrange theirs better (held-out energy 12 and 10 % lower), which
-    the harness's held-out scenes confirm (docs/rotations.md).
+    Mask 0 is optimised for the film base set of :func:`count_bases` (with the defaults the searched
+    net at 4 and 16 spp).  With ``cfg.net_check``, where that set is a net, mask 0 is optimised for the
+    set the film would move without it as well (the lattice, or the Latin set), and the one whose
+    optimised mask has the lower energy on held-out integrands (256 fresh random edges and 64 bumps:
+    the squared error after the filter, plain error included) is kept.  That check keeps the net at
+    4 spp (the Latin set's held-out energy is 15 % higher) but not at 16, where the lattice's masks
+    arrange the error of integrands *shared* by neighbouring pixels 10 % better -- while on the
+    harness's scenes, whose integrands change from pixel to pixel, the net's lower plain error wins
+    (at 16 spp, 48 seeds: blurred MSE 0.73x on the Cornell box, 0.79x on ``textured_light``, no scene
+    worse beyond its interval; docs/rotations.md).  So it is off by default.
     """
     bases = bases or count_bases(n, cfg)
     a, st = _optimize_mask(n, 0, cfg, bases)

@@ -85,7 +85,7 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
     filter on random edges, image-row/column edges and smooth bumps (:mod:`vcsampler.optimize`),
     mask 0 for the film position (dimension 0) and masks 1-3 in turn for the later 2D dimensions.
     The masks come with their own base sets (:mod:`vcsampler.optimize.bases`): for the film dimension,
-    where it integrates edges and bumps better and its mask measures better (4 spp in the shipped set),
+    where it integrates edges, bumps and pixel-sized disks better (4 and 16 spp in the shipped set),
     a searched (0,m,2)-net ``q`` instead of the lattice, moved by the digital shift
     ``q xor (u_x >> a, u_y >> b)`` inside its ``2^-a x 2^-b`` boxes, and at 6 spp a Latin set.
     They make the error itself blue noise, jointly in both coordinates and along the lattice's own
@@ -439,27 +439,28 @@ class Values:
                     (ops.gather(base, 2 * k + 1) ^ ry) + (uy >> m))
         k = _stratum_index(ops, pkey, lanes.index, n)
         if not self.split:
-            return self._moved(base, k, ux, uy, self.basis, self.box)
-        # dimension 0 reads the film base set (the table's second half), the others the shading one
+            return self._moved(ops.gather(base, 2 * k), ops.gather(base, 2 * k + 1), ux, uy, self.basis, self.box)
+        # dimension 0 reads the film base set (the table's second half), the others the shading one:
+        # one gather of the point, both moves, a select
         film = dim == 0
         kk = ops.select(film, k + n, k)
-        x, y = self._moved(base, kk, ux, uy, self.basis, self.box)
-        fx, fy = self._moved(base, kk, ux, uy, self.film_basis, self.film_box)
+        px, py = ops.gather(base, 2 * kk), ops.gather(base, 2 * kk + 1)
+        x, y = self._moved(px, py, ux, uy, self.basis, self.box)
+        fx, fy = self._moved(px, py, ux, uy, self.film_basis, self.film_box)
         return ops.select(film, fx, x), ops.select(film, fy, y)
 
-    def _moved(self, base, k, ux, uy, basis, box=None):
-        """Base point ``k`` moved by the rotation: ``(u_x B1 + u_y B2) / n`` inside the lattice cell for a
-        lattice basis; for a net with boxes ``(a, b)`` the digital shift ``(u_x >> a, u_y >> b)`` (xor)
-        inside the point's box; ``(u_x, u_y)`` over the whole torus otherwise."""
-        ops, n = self.ops, self.n
+    def _moved(self, px, py, ux, uy, basis, box=None):
+        """Base point ``(px, py)`` moved by the rotation: ``(u_x B1 + u_y B2) / n`` inside the lattice cell
+        for a lattice basis; for a net with boxes ``(a, b)`` the digital shift ``(u_x >> a, u_y >> b)``
+        (xor) inside the point's box; ``(u_x, u_y)`` over the whole torus otherwise."""
         if box is not None:
-            return ops.gather(base, 2 * k) ^ (ux >> box[0]), ops.gather(base, 2 * k + 1) ^ (uy >> box[1])
+            return px ^ (ux >> box[0]), py ^ (uy >> box[1])
         if basis is None:
-            return ops.gather(base, 2 * k) + ux, ops.gather(base, 2 * k + 1) + uy
+            return px + ux, py + uy
+        n = self.n
         (b1x, b1y), (b2x, b2y) = ((c & hashing.U32_MASK for c in b) for b in basis)
         sx, sy = _scale_down(ux, n), _scale_down(uy, n)
-        return (ops.gather(base, 2 * k) + (sx * b1x + sy * b2x),
-                ops.gather(base, 2 * k + 1) + (sx * b1y + sy * b2y))
+        return px + (sx * b1x + sy * b2x), py + (sx * b1y + sy * b2y)
 
 
 # ---- the plugin ------------------------------------------------------------------------------------
