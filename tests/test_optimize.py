@@ -391,8 +391,11 @@ def test_optimize_command(tmp_path, capsys):
     assert main(["optimize", "-o", str(out), "--counts", "2,3", "--side", "16", "--masks", "2",
                  "--iterations", "1000", "-j", "1", "--no-progress"]) == 0
     rset = load_rotations(out)
-    assert rset.counts == (2, 3) and rset.get(2).values.shape == (2, 16, 16)
+    assert rset.counts == (2, 3) and rset.get(2).values.shape == (2, 16, 16) and not rset.config.net_check
     assert "wrote" in capsys.readouterr().out
+    assert main(["optimize", "-o", str(out), "--counts", "3", "--side", "16", "--masks", "1", "--net-check",
+                 "--iterations", "100", "-j", "1", "--no-progress"]) == 0
+    assert load_rotations(out).config.net_check
     assert main(["optimize", "-o", str(out), "--counts", "4", "--side", "16", "--masks", "1", "--nets", "none",
                  "--iterations", "1000", "-j", "1", "--no-progress"]) == 0
     assert load_rotations(out).get(4).film.name == "latin 0,2,3,1" and load_rotations(out).config.nets == "none"

@@ -52,7 +52,11 @@ def add_arguments(p):
     p.add_argument("--iterations", type=int, default=d.iterations, help="proposed swaps per mask (>= 0)")
     p.add_argument("--nets", choices=("film", "all", "none"), default=d.nets,
                    help="which 2D dimensions move a searched (0,m,2)-net instead of the lattice at the powers of two "
-                        "where it integrates edges better: the film position, every dimension, or none")
+                        "where it integrates edges, bumps and pixel-sized disks better (4 and 16 spp): the film "
+                        "position, every dimension, or none")
+    p.add_argument("--net-check", action="store_true",
+                   help="keep a film net only where its optimised mask also has the lower held-out blurred energy "
+                        "(the previous shipped set: a film net at 4 spp only)")
     p.add_argument("--seed", type=int, default=d.seed, help="seed of integrands, initial masks and search (>= 0)")
     p.add_argument("-j", "--jobs", type=int, default=2, help="worker processes (>= 1)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -68,7 +72,8 @@ def run(args) -> int:
         raise ValueError(f"--output {str(out)!r} is a folder")
     counts = parse_counts(args.counts)
     cfg = TrainingConfig(side=args.side, masks=args.masks, masks_1d=args.masks_1d, sigma=args.sigma,
-                         iterations=args.iterations, seed=args.seed, nets=args.nets)
+                         iterations=args.iterations, seed=args.seed, nets=args.nets,
+                         net_check=args.net_check)
     t0 = time.perf_counter()
     rset = optimize_rotations(counts, cfg, jobs=args.jobs, progress=not args.no_progress)
     elapsed = time.perf_counter() - t0
