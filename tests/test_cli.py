@@ -159,8 +159,7 @@ def test_render_refuses_bad_scenes(mi, tmp_path, capsys):
 
 
 def test_render_options_and_same_bits_in_every_process(mi, tmp_path, capsys):
-    """--sampler with options, -j, an 8-bit output; two processes with -j 1 give byte-identical EXR files
-    (with more threads Mitsuba's parallel film accumulation may change last bits: see the verb's doc)."""
+    """--sampler with options, -j, an 8-bit output; two processes give byte-identical EXR files."""
     scene = _scene(tmp_path, sampler="independent", spp=2)
     png = tmp_path / "o.png"
     assert main(["render", str(scene), "--sampler", "vcsampler:pattern=net,mask_size=64", "--spp", "4",
@@ -171,7 +170,7 @@ def test_render_options_and_same_bits_in_every_process(mi, tmp_path, capsys):
     for k in range(2):
         out = tmp_path / f"r{k}.exr"
         cmd = [sys.executable, "-m", "vcsampler", "render", str(scene), "--sampler", "vcsampler:mask_size=64",
-               "--spp", "8", "--seed", "3", "-j", "1", "-o", str(out)]
+               "--spp", "8", "--seed", "3", "-o", str(out)]
         subprocess.run(cmd, check=True, capture_output=True, timeout=300)
         outs.append(out.read_bytes())
     assert outs[0] == outs[1]

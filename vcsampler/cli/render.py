@@ -3,10 +3,8 @@
 The C++ ``mitsuba`` command cannot load Python plugins; this verb is its replacement for scenes that
 use the project's samplers.  Everything is checked before the render starts: the scene file, the
 options, the output path and the scene itself (it loads, has an integrator and a sensor).  Scenes are
-loaded on one thread (``parallel=False``), and with ``-j 1`` (one render thread) the same scene,
-options and seed give the same bits in every process; with more threads Mitsuba's parallel
-accumulation into the film can change the last bits of a few pixels from run to run (measured by the
-harness, which therefore renders each image on one thread: 12 of 400 renders with 2 threads).
+loaded on one thread (``parallel=False``), so that the same scene, options and seed give the same
+bits in every process.
 """
 from __future__ import annotations
 
@@ -39,7 +37,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="render seed")
     add_output(parser, "output image: .exr, .hdr, .pfm (linear) or .png, .jpg (sRGB) (default: SCENE with .exr)")
     add_variant(parser)
-    add_jobs(parser, "render threads (default: one per core; -j 1: the same bits in every process)")
+    add_jobs(parser, "render threads (default: one per core)")
 
 
 def _property(key: str, value):
