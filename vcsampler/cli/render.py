@@ -4,7 +4,9 @@ The C++ ``mitsuba`` command cannot load Python plugins; this verb is its replace
 use the project's samplers.  Everything is checked before the render starts: the scene file, the
 options, the output path and the scene itself (it loads, has an integrator and a sensor).  Scenes are
 loaded on one thread (``parallel=False``), so that the same scene, options and seed give the same
-bits in every process.
+image in every process -- up to the last bits of a few pixels, which Mitsuba's parallel accumulation
+into the film can change from run to run when it renders on several threads (the harness renders
+each image on one thread for bit-identical numbers: 12 of 400 renders differed with 2 threads).
 """
 from __future__ import annotations
 
