@@ -256,5 +256,7 @@ def base_sets(n: int, film_latin: bool = True, nets: str = "film", candidates: i
 
         def beats(other):  # lower error on every family
             return all(a < b for a, b in zip(mse_net, _random_shift_mse(other, families, shifts)))
-        return (net if beats(film) else film), (net if nets == "all" and beats(lattice) else lattice)
+        net_film = beats(film)
+        net_shading = nets == "all" and (net_film if film is lattice else beats(lattice))
+        return (net if net_film else film), (net if net_shading else lattice)
     return film, lattice

@@ -146,12 +146,14 @@ def rectangles(count: int, rng: np.random.Generator, weight: float = 1.0) -> Fam
     return Family("box", params, (hi - lo).prod(axis=1), AREA, weight)
 
 
-def _clipped_disk_area(cx, cy, r, nodes: int = 4096) -> float:
-    """Area of the disk ``|p - c| < r`` inside the unit square: the chord lengths clipped to ``[0, 1]``,
-    integrated over ``y`` by the midpoint rule (error below 1e-6 for these radii)."""
+def _clipped_disk_areas(params, nodes: int = 4096) -> np.ndarray:
+    """Areas of the disks ``|p - c| < r`` (``params`` rows ``(cx, cy, r)``) inside the unit square: the
+    chord lengths clipped to ``[0, 1]``, integrated over ``y`` by the midpoint rule (error below 1e-6 for
+    these radii)."""
+    cx, cy, r = (params[:, i, None] for i in range(3))
     y = (np.arange(nodes) + 0.5) / nodes
     h = np.sqrt(np.maximum(r * r - (y - cy) ** 2, 0.0))
-    return float((np.clip(cx + h, 0.0, 1.0) - np.clip(cx - h, 0.0, 1.0)).sum() / nodes)
+    return (np.clip(cx + h, 0.0, 1.0) - np.clip(cx - h, 0.0, 1.0)).sum(axis=1) / nodes
 
 
 def disks(count: int, rng: np.random.Generator, weight: float = 1.0, radius=(0.1, 0.6)) -> Family:
@@ -161,8 +163,7 @@ def disks(count: int, rng: np.random.Generator, weight: float = 1.0, radius=(0.1
     c = rng.uniform(0.0, 1.0, (count, 2))
     r = rng.uniform(radius[0], radius[1], count)
     params = np.concatenate([c, r[:, None]], axis=1)
-    integ = np.array([_clipped_disk_area(a, b, q) for a, b, q in params])
-    return Family("disk", params, integ, AREA, weight)
+    return Family("disk", params, _clipped_disk_areas(params), AREA, weight)
 
 
 def steps_1d(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:

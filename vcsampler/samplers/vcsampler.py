@@ -438,14 +438,13 @@ class Values:
             return ((ops.gather(base, 2 * k) ^ rx) + (ux >> m),
                     (ops.gather(base, 2 * k + 1) ^ ry) + (uy >> m))
         k = _stratum_index(ops, pkey, lanes.index, n)
-        if not self.split:
-            return self._moved(ops.gather(base, 2 * k), ops.gather(base, 2 * k + 1), ux, uy, self.basis, self.box)
-        # dimension 0 reads the film base set (the table's second half), the others the shading one:
-        # one gather of the point, both moves, a select
-        film = dim == 0
-        kk = ops.select(film, k + n, k)
-        px, py = ops.gather(base, 2 * kk), ops.gather(base, 2 * kk + 1)
+        if self.split:  # dimension 0 reads the film base set (the table's second half), the others the shading one
+            film = dim == 0
+            k = ops.select(film, k + n, k)
+        px, py = ops.gather(base, 2 * k), ops.gather(base, 2 * k + 1)
         x, y = self._moved(px, py, ux, uy, self.basis, self.box)
+        if not self.split:
+            return x, y
         fx, fy = self._moved(px, py, ux, uy, self.film_basis, self.film_box)
         return ops.select(film, fx, x), ops.select(film, fy, y)
 
