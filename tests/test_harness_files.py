@@ -54,6 +54,19 @@ def test_example_scenes_prepare_with_their_files(mi_variant):
 
 
 @needs_examples
+@pytest.mark.parametrize("name", sorted(str(p.relative_to(SCENES)) for p in SCENES.glob("**/*.xml")
+                                        if p.name != "materials.xml"))
+def test_shipped_scene_files_render(mi_variant, name):
+    """Every scene file in scenes/ (the examples and the held-out scenes of docs/rotations.md) loads through
+    the harness and renders a finite image with light in it, with the default vcsampler at 16 px, 2 spp."""
+    import mitsuba as mi
+    scene = sources.prepare_file(sources.SceneSpec(str(SCENES / name)), 16, mi_variant)
+    loaded = scene.load({"type": "vcsampler", "sample_count": 2})
+    img = np.asarray(mi.render(loaded, seed=0, spp=2))
+    assert img.shape[:2] == scene.resolution[::-1] and np.isfinite(img).all() and img.mean() > 0
+
+
+@needs_examples
 def test_example_assets_are_what_the_script_writes(tmp_path):
     sys.path.insert(0, str(SCENES))
     try:

@@ -452,6 +452,28 @@ def test_bad_input(mi, vs, tmp_path):
         s.set_sample_count(0)
 
 
+@pytest.mark.parametrize("opts", [{}, {"rotations": "mask"}, {"pattern": "net"}])
+def test_computed_lattices_give_the_gathered_values(mi, vs, opts, monkeypatch):
+    """Lattice base points computed in the kernel (the default) and gathered from their tables: the same
+    bits in 1D and 2D dimensions, the film's own base set (a net at 4 and 16 spp, a Latin set at 6)
+    included."""
+    from vcsampler.samplers import vcsampler as plugin
+    for spp in (1, 4, 6, 12, 16, 100):
+        if opts.get("pattern") == "net" and spp & (spp - 1):
+            continue
+        values = []
+        for computed in (True, False):
+            monkeypatch.setattr(plugin, "COMPUTE_LATTICES", computed)
+            s = _sampler(mi, "vcsampler", spp, 8, 4, **opts)
+            s.seed(3, 8 * 4 * spp)
+            v = []
+            for _ in range(5):
+                p = s.next_2d()
+                v += [np.array(p.x), np.array(p.y), np.array(s.next_1d())]
+            values.append(np.stack(v))
+        assert np.array_equal(*values), spp
+
+
 def test_rotations_optimized_fallback_and_file(mi, vs, tmp_path):
     """The default reads the shipped optimised masks at a covered count, the rank-mask scheme at one the
     set lacks (then its values equal rotations=mask's); a file from `vcsampler optimize` is read."""

@@ -100,6 +100,21 @@ def test_zsobol_index_helpers():
     assert len(np.unique(v >> 22)) == 1024  # a scramble of a stratified set stays stratified
 
 
+def test_computed_lattice_points_equal_the_tables():
+    """The plugin computes ``floor(k 2^32 / n)`` and the lattice's points instead of gathering them: the same
+    values for every count it computes them for, and only sets that are that lattice are recognised."""
+    from vcsampler.samplers.vcsampler import _lattice_generator, fixed_fraction
+    for n in list(range(1, 300)) + [4097, 65535]:
+        k = np.arange(n, dtype=np.uint32)
+        assert np.array_equal(fixed_fraction(k, n), patterns.lattice_1d(n)), n
+    for n in (2, 3, 6, 12, 16, 100, 1024):
+        pts, _ = patterns.rank1_lattice(n)
+        assert _lattice_generator(pts, n) == patterns.korobov_generator(n)
+        assert _lattice_generator(pts[::-1], n) is None  # the row order matters (point k in row k)
+    assert _lattice_generator(sobol_02(16), 16) is None
+    assert _lattice_generator(patterns.rank1_lattice(1 << 16)[0], 1 << 16) is None  # k r may overflow
+
+
 @pytest.mark.parametrize("n", [2, 3, 7, 16, 64, 100, 1024])
 def test_rank1_lattice(n):
     """Korobov lattice: g coprime to n (both projections take every value i/n), the reduced basis spans

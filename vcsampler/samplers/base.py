@@ -65,8 +65,8 @@ class JitOps:
     def table(self, arr):
         return self.mi.UInt32(np.ascontiguousarray(arr, dtype=np.uint32).ravel())
 
-    def gather(self, table, idx):
-        return self.dr.gather(self.mi.UInt32, table, idx)
+    def gather(self, table, idx, active=True):
+        return self.dr.gather(self.mi.UInt32, table, idx, active)
 
     def select(self, cond, a, b):
         return self.dr.select(cond, a, b)
@@ -95,8 +95,10 @@ class NumpyOps:
     def table(self, arr):
         return np.ascontiguousarray(arr, dtype=np.uint32).ravel()
 
-    def gather(self, table, idx):
-        return table[np.asarray(idx, dtype=np.int64)]
+    def gather(self, table, idx, active=True):
+        idx = np.asarray(idx, dtype=np.int64)
+        out = table[np.where(active, idx, 0)]
+        return np.where(active, out, 0).astype(np.uint32) if active is not True else out
 
     def select(self, cond, a, b):
         return np.where(cond, a, b).astype(np.uint32)

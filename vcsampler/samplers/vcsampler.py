@@ -112,8 +112,11 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
 
 Everything is 32-bit fixed point: base points and rotations are ``uint32`` fractions of ``2**32``,
 the rotation is a wrapping add (``u / n``: a shift right by ``log2 n``), and the result's top 24 bits
-become the float32 sample.  Hashes are Wellons' lowbias32 (:mod:`vcsampler.samplers.hashing`), not TEA
-with 4 rounds.
+become the float32 sample.  Lattice points are computed in the kernel (``floor(k 2**32 / n)`` by a
+multiply and a division by the constant ``n``, :func:`fixed_fraction`), not gathered from a table: the
+same bits, one gather per dimension (the mask's) instead of two or three; the film's own base set,
+where it differs (a net, a Latin set), is gathered for dimension 0 only.  Hashes are Wellons'
+lowbias32 (:mod:`vcsampler.samplers.hashing`), not TEA with 4 rounds.
 """
 from __future__ import annotations
 
@@ -301,6 +304,38 @@ def _stratum_index(ops, key, j, n: int):
     return ops.select(k >= n, k - n, k)
 
 
+#: compute lattice base points instead of gathering them from their tables (the same bits; False: gather,
+#: which the tests compare against)
+COMPUTE_LATTICES = True
+#: counts below which base points are computed: ``k * r`` and ``k * g`` stay below ``2**32``
+_ARITH_LIMIT = 1 << 16
+
+
+def fixed_fraction(k, n: int):
+    """``floor(k * 2**32 / n)`` for ``0 <= k < n < 2**16`` in 32-bit arithmetic: ``k q + (k r) // n`` with
+    ``2**32 = q n + r`` (exact: ``k 2**32 = k q n + k r``; ``k q < 2**32`` and ``k r < n**2``); a shift for
+    a power of two.  The values of :func:`vcsampler.samplers.patterns.lattice_1d`, computed instead of
+    gathered."""
+    if n & (n - 1) == 0:
+        return k << (32 - (n.bit_length() - 1)) if n > 1 else k * 0
+    q, r = divmod(1 << 32, n)
+    return k * q + (k * r) // n
+
+
+def _lattice_generator(points, n: int):
+    """``g`` when the fixed-point ``(n, 2)`` base set is the rank-1 lattice ``(frac(k), frac(k g mod n))``
+    (point ``k`` in row ``k``), else None (the set is gathered from its table)."""
+    pts = np.asarray(points, dtype=np.uint32).reshape(-1, 2)
+    if n < 2 or n >= _ARITH_LIMIT or len(pts) != n:
+        return None
+    k = np.arange(n, dtype=np.uint64)
+    frac = ((k << np.uint64(32)) // np.uint64(n)).astype(np.uint32)
+    if not np.array_equal(pts[:, 0], frac):
+        return None
+    g = int(np.rint(pts[1, 1] * float(n) / 2.0 ** 32)) % n
+    return g if np.array_equal(pts[:, 1], frac[(np.arange(n) * g) % n]) else None
+
+
 class Lanes(NamedTuple):
     """Per-lane inputs of a sample value: Dr.Jit ``UInt32`` arrays (numpy ``uint32`` in scalar variants)."""
 
@@ -378,6 +413,9 @@ class Values:
             base, self.basis = patterns.rank1_lattice(n)
         self.box = None
         self.base = ops.table(base) if n > 1 else (int(base[0, 0]), int(base[0, 1]))
+        # a lattice base set is computed, not gathered: (frac(k), frac(k g mod n)) (None: gather the table)
+        self.generator = None
+        self.arithmetic = COMPUTE_LATTICES and n < _ARITH_LIMIT
         # optimised masks: the film dimension may move another base set than the others
         self.split = False
         if optimized is not None and n > 1:
@@ -388,6 +426,10 @@ class Values:
             pts = np.concatenate([shading.fixed_points(), film.fixed_points()] if self.split else
                                  [shading.fixed_points()])
             self.base = ops.table(pts)
+            self.generator = _lattice_generator(shading.fixed_points(), n)
+            self.film_table = ops.table(film.fixed_points()) if self.split else None
+        elif pattern is Pattern.LATTICE and n > 1:
+            self.generator = _lattice_generator(base, n)
 
     def value_1d(self, lanes: Lanes, dim):
         """``(k' + u) / n`` with ``k'`` the permuted stratum of the sample: the rotation ``u / n`` stays
@@ -402,7 +444,8 @@ class Values:
         if n == 1:
             return u
         k = _stratum_index(ops, hashing.combine(key, lanes.pixkey), lanes.index, n)
-        return ops.gather(self.lattice, k) + _scale_down(u, n)
+        start = fixed_fraction(k, n) if self.arithmetic else ops.gather(self.lattice, k)
+        return start + _scale_down(u, n)
 
     def value_2d(self, lanes: Lanes, dim):
         """Fixed-point ``(x, y)``: the pattern's base point of the sample, moved by the mask values.
@@ -438,6 +481,17 @@ class Values:
             return ((ops.gather(base, 2 * k) ^ rx) + (ux >> m),
                     (ops.gather(base, 2 * k + 1) ^ ry) + (uy >> m))
         k = _stratum_index(ops, pkey, lanes.index, n)
+        if self.arithmetic and self.generator is not None:
+            # the shading lattice computed (no gather); the film set, where it differs, gathered for
+            # dimension 0 only (a literal dimension folds the masked gather away)
+            px, py = fixed_fraction(k, n), fixed_fraction((k * self.generator) % n, n)
+            x, y = self._moved(px, py, ux, uy, self.basis, self.box)
+            if not self.split:
+                return x, y
+            film = dim == 0
+            qx, qy = ops.gather(self.film_table, 2 * k, film), ops.gather(self.film_table, 2 * k + 1, film)
+            fx, fy = self._moved(qx, qy, ux, uy, self.film_basis, self.film_box)
+            return ops.select(film, fx, x), ops.select(film, fy, y)
         if self.split:  # dimension 0 reads the film base set (the table's second half), the others the shading one
             film = dim == 0
             k = ops.select(film, k + n, k)
