@@ -11,6 +11,10 @@ so the per-pixel error image shows how the sampler distributes error over the sc
 * ``boxes 2-3`` -- 256 random axis-aligned rectangles ``[x0, x1) x [y0, y1)`` on pair 2-3: what the
   separable warps of a renderer (piecewise-constant 2D distributions, environment-map importance
   sampling) make of a region of their domain;
+* ``strips 2-3`` -- 128 light-selection integrands on pair 2-3: the first coordinate picks one of 4
+  strips (``i = floor(4 x)``, as Mitsuba's emitter selection does with the first coordinate of the
+  emitter pair), and the rescaled ``(4 x - i, y)`` meets a random edge of that strip -- the sub-sets
+  of a pixel's points that fall in one strip are what integrates each light;
 * ``products`` -- 192 products ``f(x0, x1) g(x2, x3)`` of an edge on each pair (the pairing of the two
   pairs' samples inside a pixel matters: cross-pair structure).
 
@@ -47,9 +51,36 @@ def families(seed: int = 20261215):
     from vcsampler.optimize import integrands
     rng = np.random.default_rng(seed)
     boxes = integrands.rectangles(256, rng)
-    return {"edges 0-1": (0, integrands.edges(512, rng)), "edges 2-3": (1, integrands.edges(512, rng)),
+    fams = {"edges 0-1": (0, integrands.edges(512, rng)), "edges 2-3": (1, integrands.edges(512, rng)),
             "bumps 2-3": (1, integrands.bumps(128, rng)), "boxes 2-3": (1, boxes),
             "products": (None, (integrands.edges(192, rng), integrands.edges(192, rng)))}
+    fams["strips 2-3"] = (1, Strips(STRIPS, integrands.edges(128 * STRIPS, rng)))  # drawn last: the others as before
+    return fams
+
+
+#: strips of the light-selection family
+STRIPS = 4
+
+
+class Strips:
+    """Light-selection integrands: ``f(x, y) = g_i(N x - i, y)`` with ``i = floor(N x)`` and ``g_i`` the
+    edge ``N f + i`` of ``edges`` (``N`` strips, ``len(edges) / N`` integrands)."""
+
+    def __init__(self, strips: int, edges):
+        self.strips, self.edges = strips, edges
+
+    def errors(self, samples) -> np.ndarray:
+        """(F, P) per-pixel errors for ``samples`` (P, n, 2)."""
+        n_s = self.strips
+        i = np.minimum((samples[..., 0] * n_s).astype(np.int64), n_s - 1)
+        xr, y = samples[..., 0] * n_s - i, samples[..., 1]
+        p = self.edges.params.reshape(-1, n_s, 3)
+        exact = self.edges.integrals.reshape(-1, n_s).mean(axis=1)
+        out = np.empty((len(p), samples.shape[0]))
+        for f in range(len(p)):
+            e = p[f][i]
+            out[f] = (e[..., 0] * xr + e[..., 1] * y < e[..., 2]).mean(axis=1) - exact[f]
+        return out
 
 
 def _indicator(samples, fam):
@@ -65,7 +96,10 @@ def errors(samples, fams):
     h, w, n, _ = samples.shape
     out = {}
     for name, (pair, fam) in fams.items():
-        if pair is not None:
+        if isinstance(fam, Strips):
+            s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
+            out[name] = fam.errors(s).reshape(-1, h, w)
+        elif pair is not None:
             s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
             out[name] = integrands.error_table(s, fam).T.reshape(-1, h, w).astype(np.float64)
         else:
