@@ -96,9 +96,8 @@ class NumpyOps:
         return np.ascontiguousarray(arr, dtype=np.uint32).ravel()
 
     def gather(self, table, idx, active=True):
-        idx = np.asarray(idx, dtype=np.int64)
-        out = table[np.where(active, idx, 0)]
-        return np.where(active, out, 0).astype(np.uint32) if active is not True else out
+        idx = np.where(active, np.asarray(idx, dtype=np.int64), 0)
+        return np.where(active, table[idx], 0).astype(np.uint32)
 
     def select(self, cond, a, b):
         return np.where(cond, a, b).astype(np.uint32)

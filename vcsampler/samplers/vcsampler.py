@@ -328,8 +328,7 @@ def _lattice_generator(points, n: int):
     pts = np.asarray(points, dtype=np.uint32).reshape(-1, 2)
     if n < 2 or n >= _ARITH_LIMIT or len(pts) != n:
         return None
-    k = np.arange(n, dtype=np.uint64)
-    frac = ((k << np.uint64(32)) // np.uint64(n)).astype(np.uint32)
+    frac = patterns.lattice_1d(n)
     if not np.array_equal(pts[:, 0], frac):
         return None
     g = int(np.rint(pts[1, 1] * float(n) / 2.0 ** 32)) % n
@@ -412,10 +411,6 @@ class Values:
         else:
             base, self.basis = patterns.rank1_lattice(n)
         self.box = None
-        self.base = ops.table(base) if n > 1 else (int(base[0, 0]), int(base[0, 1]))
-        # a lattice base set is computed, not gathered: (frac(k), frac(k g mod n)) (None: gather the table)
-        self.generator = None
-        self.arithmetic = COMPUTE_LATTICES and n < _ARITH_LIMIT
         # optimised masks: the film dimension may move another base set than the others
         self.split = False
         if optimized is not None and n > 1:
@@ -423,13 +418,12 @@ class Values:
             self.basis, self.box = shading.basis, shading.box
             self.film_basis, self.film_box = film.basis, film.box
             self.split = film.name != shading.name
-            pts = np.concatenate([shading.fixed_points(), film.fixed_points()] if self.split else
-                                 [shading.fixed_points()])
-            self.base = ops.table(pts)
-            self.generator = _lattice_generator(shading.fixed_points(), n)
+            base = shading.fixed_points()
             self.film_table = ops.table(film.fixed_points()) if self.split else None
-        elif pattern is Pattern.LATTICE and n > 1:
-            self.generator = _lattice_generator(base, n)
+        self.base = ops.table(base) if n > 1 else (int(base[0, 0]), int(base[0, 1]))
+        # a lattice base set is computed, not gathered: (frac(k), frac(k g mod n)) (None: gather the table)
+        self.arithmetic = COMPUTE_LATTICES and n < _ARITH_LIMIT
+        self.generator = _lattice_generator(base, n) if self.arithmetic and pattern is Pattern.LATTICE else None
 
     def value_1d(self, lanes: Lanes, dim):
         """``(k' + u) / n`` with ``k'`` the permuted stratum of the sample: the rotation ``u / n`` stays
@@ -481,25 +475,18 @@ class Values:
             return ((ops.gather(base, 2 * k) ^ rx) + (ux >> m),
                     (ops.gather(base, 2 * k + 1) ^ ry) + (uy >> m))
         k = _stratum_index(ops, pkey, lanes.index, n)
-        if self.arithmetic and self.generator is not None:
-            # the shading lattice computed (no gather); the film set, where it differs, gathered for
-            # dimension 0 only (a literal dimension folds the masked gather away)
+        if self.generator is not None:  # the shading lattice computed, not gathered
             px, py = fixed_fraction(k, n), fixed_fraction((k * self.generator) % n, n)
-            x, y = self._moved(px, py, ux, uy, self.basis, self.box)
-            if not self.split:
-                return x, y
-            film = dim == 0
-            qx, qy = ops.gather(self.film_table, 2 * k, film), ops.gather(self.film_table, 2 * k + 1, film)
-            fx, fy = self._moved(qx, qy, ux, uy, self.film_basis, self.film_box)
-            return ops.select(film, fx, x), ops.select(film, fy, y)
-        if self.split:  # dimension 0 reads the film base set (the table's second half), the others the shading one
-            film = dim == 0
-            k = ops.select(film, k + n, k)
-        px, py = ops.gather(base, 2 * k), ops.gather(base, 2 * k + 1)
+        else:
+            px, py = ops.gather(base, 2 * k), ops.gather(base, 2 * k + 1)
         x, y = self._moved(px, py, ux, uy, self.basis, self.box)
         if not self.split:
             return x, y
-        fx, fy = self._moved(px, py, ux, uy, self.film_basis, self.film_box)
+        # dimension 0 moves the film's own base set, gathered for it only (a literal dimension folds the
+        # masked gather away)
+        film = dim == 0
+        qx, qy = ops.gather(self.film_table, 2 * k, film), ops.gather(self.film_table, 2 * k + 1, film)
+        fx, fy = self._moved(qx, qy, ux, uy, self.film_basis, self.film_box)
         return ops.select(film, fx, x), ops.select(film, fy, y)
 
     def _moved(self, px, py, ux, uy, basis, box=None):
