@@ -24,6 +24,24 @@ def test_scene_renders(mi_variant, assets, name):
     assert np.all(np.isfinite(img)) and img.mean() > 0.01
 
 
+def test_scenes_render_in_a_spectral_variant(mi_variant, assets):
+    """Every built-in scene renders in scalar_spectral with vcsampler (the Python texture of dof_motion
+    returns the variant's spectrum type and is registered again for each variant)."""
+    import mitsuba as mi
+
+    import vcsampler.samplers as vs
+    try:
+        mi.set_variant("scalar_spectral")
+        vs.register()
+        for name in scenes.SCENES:
+            sc = entries.load_scene(scenes.scene_dict(name, 8, entries.sampler_dict("vcsampler", 2), assets))
+            img = np.array(mi.render(sc, spp=2, seed=0))
+            assert img.shape == (8, 8, 3) and np.all(np.isfinite(img)) and img.mean() > 0.005, name
+    finally:
+        mi.set_variant(mi_variant)
+        vs.register()
+
+
 def test_dof_motion_uses_time(mi_variant, assets):
     """The moving texture depends on the shutter time: a closed shutter renders a different mean."""
     import mitsuba as mi

@@ -15,7 +15,7 @@ def _sampler(mi, name, spp, w=1, h=1, **extra):
     d = {"type": name, "sample_count": spp, "film_width": w, "film_height": h}
     d.update({k: v for k, v in extra.items()
               if name == "vcsampler" or k not in ("mask_size", "mask", "pattern", "sigma", "rotations",
-                                                  "optimized_dimensions")})
+                                                  "optimized_dimensions", "wavelength_samples")})
     return mi.load_dict(d)
 
 
@@ -452,6 +452,44 @@ def test_bad_input(mi, vs, tmp_path):
         s.set_sample_count(0)
 
 
+def test_hero_wavelengths_fill_the_strata(mi):
+    """wavelength_samples = W: the n W hero wavelengths {x + i/W} of a pixel's n samples of a 1D dimension
+    fill the n W strata of width 1/(n W) once each (W = 2, 3, 4, every count); W = 1 (the RGB default)
+    keeps the plain stratified set, whose four hero wavelengths repeat in every sample at 4 spp."""
+    def pixels(spp, **opts):
+        s = _sampler(mi, "vcsampler", spp, 2, 1, **opts)
+        s.seed(5, 2 * spp)
+        return [_np(s.next_1d()).reshape(2, spp) for _ in range(3)]  # lanes are pixel-major
+
+    for w in (2, 3, 4):
+        for spp in (1, 2, 3, 4, 6, 8, 12, 16, 24):
+            for dim in pixels(spp, wavelength_samples=w):
+                for v in dim:
+                    heroes = np.mod(v[:, None] + np.arange(w)[None, :] / w, 1.0).ravel()
+                    assert len(np.unique(np.floor(heroes * spp * w))) == spp * w, (w, spp)
+    assert all(np.array_equal(a, b) for a, b in zip(pixels(4), pixels(4, wavelength_samples=1)))
+    assert _sampler(mi, "vcsampler", 4).wavelength_samples == 1  # an RGB variant
+    plain = pixels(4)[0][0]
+    assert np.ptp(np.mod(plain, 0.25)) < 1e-6  # (k + u)/4: the same offset mod 1/4 in every sample
+    for w in (2, 4):  # odd counts: the plain set already fills the strata (gcd(n, W) = 1)
+        assert all(np.array_equal(a, b) for a, b in zip(pixels(3), pixels(3, wavelength_samples=w)))
+    with pytest.raises(Exception, match="wavelength_samples"):
+        _sampler(mi, "vcsampler", 4, wavelength_samples=0)
+
+
+def test_hero_wavelength_offsets_keep_samples_uniform(mi):
+    """With wavelength_samples = 4 a fixed pixel, sample and 1D dimension over 64 seeds is uniform."""
+    from scipy import stats
+    vals = []
+    s = _sampler(mi, "vcsampler", 8, 3, 1, wavelength_samples=4)
+    for seed in range(64):
+        s.seed(seed, 24)
+        s.next_2d()
+        vals.append(_np(s.next_1d()))
+    counts = np.histogram(np.concatenate(vals), bins=16, range=(0, 1))[0]
+    assert stats.chisquare(counts).pvalue > 1e-4
+
+
 @pytest.mark.parametrize("opts", [{}, {"rotations": "mask"}, {"pattern": "net"}])
 def test_computed_lattices_give_the_gathered_values(mi, vs, opts, monkeypatch):
     """Lattice base points computed in the kernel (the default) and gathered from their tables: the same
@@ -567,3 +605,33 @@ def test_clone_is_independent_of_set_sample_count(mi):
     t = _sampler(mi, "vcsampler", 4, 2, 2, mask_size=64)
     t.seed(0, 16)
     assert dr.all(s.next_2d().x == t.next_2d().x)
+
+
+def test_swap_sampler_serves_each_request_from_the_chosen_sampler(mi):
+    """eval/swap_dimensions.py's diagnostic sampler, bit for bit: nothing swapped draws vcsampler's
+    values, every request swapped zsobol's, one request swapped changes that request only."""
+    import importlib.util
+    from pathlib import Path
+    spec = importlib.util.spec_from_file_location("swap_dimensions",
+                                                  Path(__file__).parents[1] / "eval" / "swap_dimensions.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.parse_set("0,3-5") == (0, 3, 4, 5)
+    with pytest.raises(ValueError, match="--swap"):
+        mod.parse_set("1-")
+    kinds = (2, 1, 2, 2, 1)  # requests 0..4
+
+    def draws(name):
+        s = _sampler(mi, name, 4, 4, 4)
+        s.seed(7, 64)
+        return [[_np(s.next_1d())] if k == 1 else [_np(c) for c in (lambda p: (p.x, p.y))(s.next_2d())]
+                for k in kinds]
+
+    ours, theirs = draws("vcsampler"), draws("zsobol")
+    assert not np.array_equal(ours[2][0], theirs[2][0])
+    same = lambda a, b: all(np.array_equal(x, y) for x, y in zip(a, b))  # noqa: E731
+    assert all(same(a, b) for a, b in zip(draws(mod.register(())), ours))
+    assert all(same(a, b) for a, b in zip(draws(mod.register(tuple(range(8)))), theirs))
+    assert not same(draws(mod.register(tuple(range(8)), 100))[0], theirs[0])
+    one = draws(mod.register((2,)))
+    assert all(same(one[r], theirs[r] if r == 2 else ours[r]) for r in range(len(kinds)))

@@ -78,3 +78,31 @@ def test_scalar_contract_and_errors(variants, position_scene, error_chain):
     with pytest.raises(Exception) as err:
         mi.render(vs.load_dict(d))
     assert "render seed 0" in error_chain(err.value)
+
+
+def test_spectral_variants_stratify_the_hero_wavelengths(variants):
+    """Spectral variants: the default ``wavelength_samples`` is the variant's 4, the four hero wavelengths of
+    the four samples of a pixel fill 16 strata, and scalar_spectral draws llvm_ad_spectral's values."""
+    import vcsampler
+    runs = ["scalar_spectral"] + (["llvm_ad_spectral"] if vcsampler.llvm_ok() else [])
+    values = {}
+    for variant in runs:
+        mi, vs = _use(variant)
+        s = mi.load_dict({"type": "vcsampler", "sample_count": 4, "film_width": 1, "film_height": 1})
+        assert s.wavelength_samples == 4
+        s.seed(0) if variant.startswith("scalar") else s.seed(0, 4)
+        if variant.startswith("scalar"):
+            out = []
+            for _ in range(4):
+                s.next_2d()
+                out.append(float(s.next_1d()))
+                s.advance()
+            values[variant] = np.array(out)
+        else:
+            s.next_2d()
+            values[variant] = np.array(s.next_1d(), dtype=np.float64)
+    for v in values.values():
+        heroes = np.mod(v[:, None] + np.arange(4)[None, :] / 4, 1.0).ravel()
+        assert len(np.unique(np.floor(heroes * 16))) == 16
+    if len(values) == 2:
+        assert np.array_equal(values["scalar_spectral"], values["llvm_ad_spectral"])

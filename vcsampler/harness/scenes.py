@@ -73,16 +73,16 @@ def check_size(size) -> int:
 # --------------------------------------------------------------------------------------------------
 # plugins and assets
 
-_registered = False
+_registered: set = set()
 
 
 def register_plugins() -> None:
-    """Register the :class:`MovingStripes` texture (``moving_stripes``) with the active variant."""
-    global _registered
-    if _registered:
-        return
+    """Register the :class:`MovingStripes` texture (``moving_stripes``) with the active variant (once per
+    variant: RGB, monochrome and spectral ones alike)."""
     import drjit as dr
     import mitsuba as mi
+    if mi.variant() in _registered:
+        return
 
     class MovingStripes(mi.Texture):
         """Vertical stripes ``u * freq`` translated by ``speed * time``: motion blur without animation."""
@@ -94,13 +94,17 @@ def register_plugins() -> None:
             self.bright = float(props.get("bright", 0.8))
             self.dark = float(props.get("dark", 0.05))
 
-        def eval(self, si, active=True):
+        def _value(self, si):
             u = si.uv.x + self.speed * si.time
             odd = (mi.Int32(dr.floor(u * self.freq)) & 1) == 1
-            return mi.Color3f(dr.select(odd, self.dark, self.bright))
+            return dr.select(odd, self.dark, self.bright)
+
+        def eval(self, si, active=True):
+            # grey: the same value at every wavelength, so one spectrum type serves every variant
+            return mi.UnpolarizedSpectrum(self._value(si))
 
         def eval_1(self, si, active=True):
-            return mi.Color3f(self.eval(si, active)).x
+            return mi.Float(self._value(si))
 
         def mean(self):
             return 0.5 * (self.bright + self.dark)
@@ -112,7 +116,7 @@ def register_plugins() -> None:
             return f"MovingStripes[freq={self.freq}, speed={self.speed}]"
 
     mi.register_texture("moving_stripes", lambda props: MovingStripes(props))
-    _registered = True
+    _registered.add(mi.variant())
 
 
 ENVMAP_FILE = "sky_sun_256x128_v1.exr"

@@ -32,6 +32,11 @@
    - 0
    - with optimised rotations: the dimensions ``d >= optimized_dimensions`` read the rank mask instead
      (0: every dimension reads the optimised masks, later ones reusing masks 1-3)
+ * - ``wavelength_samples``
+   - int in [1, 64]
+   - the variant's
+   - wavelengths Mitsuba draws from one 1D sample (``u + i/W``, its hero-wavelength sampling: 4 in
+     spectral variants, 1 otherwise): the 1D sets are stratified modulo ``1/W`` as well (design below)
  * - ``mask``
    - string
    - --
@@ -74,6 +79,15 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
   the pixel's error is a smooth, 1-periodic function of ``u`` (shifting by ``1/n`` maps the lattice
   onto itself): blue-noise error at every sample count, not only at 1 spp (a full rotation
   ``k/n + u`` would make the error ``1/n``-periodic in ``u`` and fold the mask's spectrum).
+  Spectral variants turn one 1D sample ``x`` into ``W`` hero wavelengths at ``x + i/W`` (Mitsuba's
+  ``math::sample_shifted``; Wilkie et al. 2014, "Hero wavelength spectral sampling"); with the
+  offset ``u`` shared by all strata, ``(k + u)/n + i/W`` repeats the same wavelengths in every block
+  of ``n / gcd(n, W)`` strata (at 4 spp every sample of a pixel would get the same four).  So with
+  ``g = gcd(n, W) > 1`` the offset depends on the block ``a = floor(k g / n)`` of the stratum:
+  ``(k + {u + a/W}) / n``.  Then the ``nW`` wavelength samples of a pixel fill the ``nW`` strata of
+  width ``1/(nW)`` once each (:func:`hero_offset_block`, proof there), and each sample stays
+  uniform in its stratum (``{u + a/W}`` is uniform for a uniform ``u``).  ``W = 1`` (RGB, mono)
+  and odd ``n`` leave the set as it was.
 * 2D dimensions -- the ``pattern`` property (:class:`Pattern`):
 
   - ``lattice`` (default): the Korobov rank-1 lattice ``(k/n, {k g/n})`` with the best minimum distance
@@ -121,6 +135,7 @@ lowbias32 (:mod:`vcsampler.samplers.hashing`), not TEA with 4 rounds.
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import NamedTuple
@@ -220,6 +235,7 @@ class Parameters:
     rotations: Rotations = DEFAULT_ROTATIONS
     rotation_set: object = None   # a vcsampler.optimize.RotationSet (None: rotations = mask)
     optimized_dimensions: int = 0  # dimensions from this one on read the rank mask (0: none do)
+    wavelength_samples: int | None = None  # hero wavelengths per 1D sample (None: the variant's)
 
 
 # ---- the arithmetic (numpy or Dr.Jit through `ops`) -----------------------------------------------
@@ -302,6 +318,33 @@ def _stratum_index(ops, key, j, n: int):
     hc = hashing.mix32(key ^ hashing.SALT_D)
     k = k + (hc & (n - 1) if n & (n - 1) == 0 else hc % n)
     return ops.select(k >= n, k - n, k)
+
+
+def variant_wavelengths(mi, dr) -> int:
+    """The wavelengths a spectral variant draws from one 1D sample (``dr.size_v`` of its unpolarised
+    spectrum: 4 in Mitsuba's builds), 1 in RGB and monochrome variants."""
+    return int(dr.size_v(mi.UnpolarizedSpectrum)) if mi.is_spectral else 1
+
+
+def hero_offset_block(k, n: int, w: int):
+    """The block ``a = floor(k g / n)`` of stratum ``k`` (``g = gcd(n, w)``) whose 1D offset is ``u + a/w``.
+
+    Claim: for ``0 <= k < n`` the values ``x_k = (k + {u + a_k/w}) / n`` put the ``n w`` points
+    ``{x_k + i/w}`` (``0 <= i < w``) in the ``n w`` strata of width ``1/(n w)`` once each, for every
+    ``u`` in ``[0, 1)``.  Proof: write ``n = g q``, ``w = g v`` (``gcd(q, v) = 1``), ``k = a q + b``
+    (``a < g``, ``b < q``) and ``c = floor(w u)``.  In units of ``1/(n w)`` the point ``x_k + i/w``
+    lies in the cell ``w k + e_a + i n (mod n w)`` with ``e_a = (c + a) mod w``.  Modulo ``n``,
+    ``w k = g v (a q + b) = v a n + g v b = g v b``, so the cell is ``g v b + e_a (mod n)``; modulo
+    ``g`` that is ``e_a = c + a (mod g)``, which fixes ``a``; then ``g v b (mod g q)`` fixes
+    ``v b mod q``, so ``b`` (``v`` is invertible mod ``q``).  The ``n`` strata have distinct cells mod
+    ``n``, and ``i = 0..w-1`` visits the ``w`` cells of each class.  (Tested for ``n < 70``.)
+    """
+    g = math.gcd(n, w)
+    if g == 1:
+        return k * 0
+    if n & (n - 1) == 0 and g & (g - 1) == 0:
+        return k >> ((n // g).bit_length() - 1)
+    return (k * g) // n
 
 
 #: compute lattice base points instead of gathering them from their tables (the same bits; False: gather,
@@ -393,9 +436,12 @@ class Values:
     fixed-point value(s) of dimension ``dim`` for :class:`Lanes`.
     """
 
-    def __init__(self, ops, rotation: MaskRotation, n: int, pattern: Pattern, optimized=None, limit: int = 0):
+    def __init__(self, ops, rotation: MaskRotation, n: int, pattern: Pattern, optimized=None, limit: int = 0,
+                 wavelengths: int = 1):
         self.ops, self.rotation, self.n, self.pattern = ops, rotation, n, pattern
         self.limit = int(limit)
+        # hero wavelengths drawn from one 1D sample: the 1D offset depends on the stratum's block
+        self.wavelengths = int(wavelengths) if math.gcd(n, int(wavelengths)) > 1 else 1
         self.optimized = OptimizedRotation(ops, optimized) if optimized is not None else None
         # 1D dimensions: the optimised 1D mask of the count when the set has one, else the rank mask
         self.rotation_1d = None
@@ -439,6 +485,8 @@ class Values:
             return u
         k = _stratum_index(ops, hashing.combine(key, lanes.pixkey), lanes.index, n)
         start = fixed_fraction(k, n) if self.arithmetic else ops.gather(self.lattice, k)
+        if self.wavelengths > 1:  # offset {u + a/W}: the hero wavelengths of the pixel stratified
+            u = u + fixed_fraction(hero_offset_block(k, n, self.wavelengths), self.wavelengths)
         return start + _scale_down(u, n)
 
     def value_2d(self, lanes: Lanes, dim):
@@ -528,7 +576,8 @@ class VCSampler(ScreenSampler):
             rpath = props.get("rotation_masks")
             rset = load_rotations(cls._resolve(rpath)) if rpath else default_rotations()
         limit = props.integer("optimized_dimensions", 0, minimum=0)
-        return Parameters(screen, pattern, mask, rotations, rset, limit)
+        waves = props.integer("wavelength_samples", None, minimum=1, maximum=64)
+        return Parameters(screen, pattern, mask, rotations, rset, limit, waves)
 
     @classmethod
     def _resolve(cls, path) -> str:
@@ -544,6 +593,8 @@ class VCSampler(ScreenSampler):
         self.rotations = params.rotations
         self.rotation_set = params.rotation_set
         self.optimized_dimensions = params.optimized_dimensions
+        self.wavelength_samples = (params.wavelength_samples if params.wavelength_samples is not None
+                                   else variant_wavelengths(self.mi, self.dr))
         self._rside = self.rotation_set.config.side if self.rotation_set is not None else 1
         rows, cols = self.mask.shape
         self._rotation = MaskRotation(self._ops, rotation_table(self.mask.ranks), rows, cols)
@@ -559,7 +610,7 @@ class VCSampler(ScreenSampler):
 
     def _on_sample_count(self):
         self._tables.values = Values(self._ops, self._rotation, self._spp, self.pattern, self.optimized_masks(),
-                                     self.optimized_dimensions)
+                                     self.optimized_dimensions, self.wavelength_samples)
 
     def _seed_pixels(self, lx, ly):
         rows, cols = self.mask.shape
@@ -610,4 +661,5 @@ class VCSampler(ScreenSampler):
         opt = self.optimized_masks()
         rot = f"optimized {opt.masks}x{opt.side}^2" if opt is not None else "mask"
         return (ScreenSampler.to_string(self)[:-1] + f", pattern={self.pattern.value!r}, rotations={rot}, "
-                f"mask={self.mask.shape[0]}x{self.mask.shape[1]} sigma={self.mask.sigma}]")
+                f"mask={self.mask.shape[0]}x{self.mask.shape[1]} sigma={self.mask.sigma}"
+                + (f", wavelength_samples={self.wavelength_samples}" if self.wavelength_samples > 1 else "") + "]")
