@@ -90,6 +90,11 @@ def test_oidn_denoises_deterministically():
     bad = noisy.copy()
     bad[0, 0] = np.nan  # a NaN never reaches OIDN
     assert np.isfinite(denoise.denoised(bad)).all()
+    grey = noisy[..., 1:2]  # a monochrome variant's film: one channel, denoised as grey RGB
+    out = denoise.denoised(grey)
+    assert out.shape == (32, 32, 3)
+    ref = clean[..., 1:2]
+    assert metrics.mse(metrics.error_image(out, ref)) < 0.5 * metrics.mse(metrics.error_image(grey, ref))
 
 
 @needs_oidn

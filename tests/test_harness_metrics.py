@@ -83,6 +83,8 @@ def test_relmse_luminance_and_shape_checks():
     ref = np.ones((4, 4, 3))
     img = ref * 1.1
     assert metrics.luminance(ref) == pytest.approx(np.ones((4, 4)))
+    mono = np.arange(16.0).reshape(4, 4, 1)  # a monochrome variant's film
+    assert np.array_equal(metrics.luminance(mono), mono[..., 0])
     assert metrics.rel_mse(img, ref) == pytest.approx(0.01 / (1 + metrics.REL_EPS))
     with pytest.raises(ValueError, match="shape"):
         metrics.error_image(np.ones((4, 4, 3)), np.ones((5, 4, 3)))

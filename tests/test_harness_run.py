@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vcsampler.harness import entries, references, report, runner, scenes, sources
+from vcsampler.harness import entries, metrics, references, report, runner, scenes, sources
 
 
 @pytest.fixture(scope="module")
@@ -24,19 +24,23 @@ def test_scene_renders(mi_variant, assets, name):
     assert np.all(np.isfinite(img)) and img.mean() > 0.01
 
 
-def test_scenes_render_in_a_spectral_variant(mi_variant, assets):
-    """Every built-in scene renders in scalar_spectral with vcsampler (the Python texture of dof_motion
-    returns the variant's spectrum type and is registered again for each variant)."""
+def test_scenes_render_in_spectral_and_mono_variants(mi_variant, assets):
+    """Every built-in scene renders in scalar_spectral (and llvm_ad_mono where LLVM works) with vcsampler
+    (the Python texture of dof_motion returns the variant's spectrum type and is registered again for
+    each variant), and the harness measures a monochrome film."""
     import mitsuba as mi
 
+    import vcsampler
     import vcsampler.samplers as vs
     try:
-        mi.set_variant("scalar_spectral")
-        vs.register()
-        for name in scenes.SCENES:
-            sc = entries.load_scene(scenes.scene_dict(name, 8, entries.sampler_dict("vcsampler", 2), assets))
-            img = np.array(mi.render(sc, spp=2, seed=0))
-            assert img.shape == (8, 8, 3) and np.all(np.isfinite(img)) and img.mean() > 0.005, name
+        for var, channels in [("scalar_spectral", 3)] + ([("llvm_ad_mono", 1)] if vcsampler.llvm_ok() else []):
+            mi.set_variant(var)
+            vs.register()
+            for name in scenes.SCENES:
+                d = scenes.scene_dict(name, 8, entries.sampler_dict("vcsampler", 2), assets)
+                img = np.array(mi.render(entries.load_scene(d), spp=2, seed=0))
+                assert img.shape == (8, 8, channels) and np.all(np.isfinite(img)) and img.mean() > 0.005, name
+                assert metrics.mse(metrics.error_image(img, img)) == 0.0
     finally:
         mi.set_variant(mi_variant)
         vs.register()

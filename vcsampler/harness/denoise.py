@@ -70,7 +70,8 @@ def render_aovs(scene, spp: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def denoised(color, albedo=None, normal=None) -> np.ndarray:
-    """OIDN's ``RT`` filter (HDR, quality high, auxiliary images prefiltered) on an ``(H, W, 3)`` image.
+    """OIDN's ``RT`` filter (HDR, quality high, auxiliary images prefiltered) on an ``(H, W, 3)`` image
+    (an ``(H, W, 1)`` one, from a monochrome variant, is denoised as grey RGB).
 
     Non-finite values become 0 and negative colour or albedo values are clipped to 0 (OIDN wants
     non-negative HDR colour and albedo in [0, 1], normals in [-1, 1]).
@@ -78,7 +79,10 @@ def denoised(color, albedo=None, normal=None) -> np.ndarray:
     import pyoidn
 
     def prep(x, lo, hi):
-        x = np.nan_to_num(np.asarray(x, dtype=np.float32)[..., :3], nan=0.0, posinf=0.0, neginf=0.0)
+        x = np.asarray(x, dtype=np.float32)
+        if x.ndim == 3 and x.shape[2] == 1:  # a monochrome variant's film: grey RGB
+            x = np.repeat(x, 3, axis=2)
+        x = np.nan_to_num(x[..., :3], nan=0.0, posinf=0.0, neginf=0.0)
         return np.ascontiguousarray(np.clip(x, lo, hi))
     c = prep(color, 0.0, None)
     aux = {} if albedo is None else {"albedo": prep(albedo, 0.0, 1.0), "normal": prep(normal, -1.0, 1.0)}

@@ -39,10 +39,12 @@ LOW_FREQ_CUTOFF = 0.25  # cycles per pixel
 
 
 def luminance(img) -> np.ndarray:
-    """Rec. 709 luminance of an (H, W, 3) RGB image (an (H, W) image is returned as float64)."""
+    """Rec. 709 luminance of an (H, W, 3) RGB image (an (H, W) or (H, W, 1) image is returned as float64)."""
     a = np.asarray(img, dtype=np.float64)
     if a.ndim == 2:
         return a
+    if a.ndim == 3 and a.shape[2] == 1:  # a monochrome variant's film: already luminance
+        return a[..., 0]
     if a.ndim != 3 or a.shape[2] < 3:
         raise ValueError(f"image must be (H, W) or (H, W, 3+), got shape {a.shape}")
     return a[..., :3] @ LUMINANCE
