@@ -132,6 +132,8 @@ def test_run_resume_report(mi_variant, tmp_path):
     path = report.write_report(more, cfg.out)
     text = path.read_text()
     assert "## Verdict" in text and "## References" in text and "cannot be checked" in text
+    import mitsuba as mi
+    assert f"Mitsuba variant `{mi.variant()}`" in text
     for scene in cfg.scenes:
         for stem in ("convergence", "spectrum", "crops"):
             png = tmp_path / "out" / f"{stem}_{scene}.png"

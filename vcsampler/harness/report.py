@@ -463,7 +463,8 @@ def _header(data, cfg, samplers, records) -> list[str]:
            f"{', '.join(f'`{s}`' for s in samplers)}; requested spp {list(cfg['spp'])}; "
            f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); rendered references {cfg['ref_spp']} spp "
            f"(`{cfg.get('ref_sampler', 'multijitter')}`, {cfg['ref_batches']} batches)"
-           f"{' -- quick mode' if cfg.get('quick') else ''}."]
+           + (f"; Mitsuba variant `{cfg['variant']}`" if cfg.get("variant") else "")
+           + f"{' -- quick mode' if cfg.get('quick') else ''}."]
     if "wall_s" in data:
         out.append(f"Wall time of this run: {data['wall_s']:.0f} s ({data.get('rendered', 0)} new renders, "
                    f"{len(records)} in total, the rest from the cache).")

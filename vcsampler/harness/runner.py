@@ -468,6 +468,7 @@ def collect(cfg: EvalConfig, tasks: list[dict] | None = None, srcs=None) -> dict
     config = asdict(cfg)
     config["scenes"] = [s.label for s in srcs]
     config["builtin_scenes"] = list(cfg.scenes)
+    config["variant"] = variant()
     info = {s.label: {"description": s.description, "resolution": list(s.resolution), "key": s.key,
                       "builtin": isinstance(s, sources.BuiltinScene)} for s in srcs}
     return {"records": records, "spectra": spectra, "images": images, "references": references_,
