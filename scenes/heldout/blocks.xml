@@ -2,6 +2,8 @@
      coloured blocks on a ground plane under the HDR sky of scenes/assets/sky.exr (scenes/make_assets.py),
      path tracing with three bounces: geometric edges everywhere, environment importance sampling. -->
 <scene version="3.0.0">
+    <!-- the film's reconstruction filter: box (default here), or Mitsuba's default with -D rfilter=gaussian -->
+    <default name="rfilter" value="box"/>
     <integrator type="path"><integer name="max_depth" value="3"/></integrator>
     <sensor type="perspective">
         <float name="fov" value="40"/>
@@ -10,7 +12,7 @@
         <film type="hdrfilm">
             <integer name="width" value="128"/>
             <integer name="height" value="128"/>
-            <rfilter type="box"/>
+            <rfilter type="$rfilter"/>
         </film>
     </sensor>
     <emitter type="envmap"><string name="filename" value="../assets/sky.exr"/></emitter>

@@ -3,6 +3,8 @@
      through it, one panel light; volumetric path tracing (distance sampling, phase sampling, many 1D
      and 2D dimensions). -->
 <scene version="3.0.0">
+    <!-- the film's reconstruction filter: box (default here), or Mitsuba's default with -D rfilter=gaussian -->
+    <default name="rfilter" value="box"/>
     <integrator type="volpath"><integer name="max_depth" value="6"/></integrator>
     <sensor type="perspective">
         <float name="fov" value="50"/>
@@ -11,7 +13,7 @@
         <film type="hdrfilm">
             <integer name="width" value="128"/>
             <integer name="height" value="128"/>
-            <rfilter type="box"/>
+            <rfilter type="$rfilter"/>
         </film>
     </sensor>
     <shape type="rectangle">

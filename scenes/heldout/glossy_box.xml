@@ -3,6 +3,8 @@
      diffuse sphere and cube, lit by one small ceiling light; path tracing with five bounces, so most of
      the light arrives through glossy interreflections (the BSDF pairs of several bounces). -->
 <scene version="3.0.0">
+    <!-- the film's reconstruction filter: box (default here), or Mitsuba's default with -D rfilter=gaussian -->
+    <default name="rfilter" value="box"/>
     <integrator type="path"><integer name="max_depth" value="6"/></integrator>
     <sensor type="perspective">
         <float name="fov" value="55"/>
@@ -11,7 +13,7 @@
         <film type="hdrfilm">
             <integer name="width" value="128"/>
             <integer name="height" value="128"/>
-            <rfilter type="box"/>
+            <rfilter type="$rfilter"/>
         </film>
     </sensor>
     <!-- floor, ceiling, back, left, right -->

@@ -4,6 +4,8 @@
      emitter is chosen by a 1D sample (light selection) and sampled by a 2D one, soft shadows of many
      sizes overlap.  Generated once (seed 20261217). -->
 <scene version="3.0.0">
+    <!-- the film's reconstruction filter: box (default here), or Mitsuba's default with -D rfilter=gaussian -->
+    <default name="rfilter" value="box"/>
     <integrator type="direct">
         <integer name="emitter_samples" value="1"/>
         <integer name="bsdf_samples" value="1"/>
@@ -15,7 +17,7 @@
         <film type="hdrfilm">
             <integer name="width" value="128"/>
             <integer name="height" value="128"/>
-            <rfilter type="box"/>
+            <rfilter type="$rfilter"/>
         </film>
     </sensor>
     <shape type="rectangle">

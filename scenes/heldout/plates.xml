@@ -2,6 +2,8 @@
      plates of rising roughness under four spherical lights of falling size (Veach's multiple-importance
      test), direct illumination with one emitter and one BSDF sample. -->
 <scene version="3.0.0">
+    <!-- the film's reconstruction filter: box (default here), or Mitsuba's default with -D rfilter=gaussian -->
+    <default name="rfilter" value="box"/>
     <integrator type="direct">
         <integer name="emitter_samples" value="1"/>
         <integer name="bsdf_samples" value="1"/>
@@ -13,7 +15,7 @@
         <film type="hdrfilm">
             <integer name="width" value="128"/>
             <integer name="height" value="128"/>
-            <rfilter type="box"/>
+            <rfilter type="$rfilter"/>
         </film>
     </sensor>
     <shape type="rectangle">
