@@ -6,8 +6,10 @@ each sample count this prints the mean squared integration error, over the offse
 ``(k + {u + a_k/W})/n`` with ``a_k = floor(k gcd(n, W) / n)`` (the default in spectral variants,
 :func:`vcsampler.samplers.vcsampler.hero_offset_block`) -- on three families: 256 steps ``1[x < t]``
 and 64 smooth waves ``exp(a x) cos(b x + c)`` (:mod:`vcsampler.optimize.integrands`, the 1D masks'
-families), and 64 sums over the four hero wavelengths ``sum_i w(x + i/4)`` of such waves (1/4-periodic:
-what a spectral render integrates with the 1D sample).  Ratios old / new: > 1, the new set is better.
+families), and 64 sums over the four hero wavelengths ``sum_i w(x + i/4)`` of waves of higher frequency
+(``a`` in [-1.5, 1.5], ``b`` in [0, 40]; 1/4-periodic: what a spectral render integrates with the 1D
+sample, a spectrum seen through the inverse CDF of its wavelength distribution).  Ratios old / new:
+> 1, the new set is better.
 Run: ``python eval/hero_wavelengths.py [--counts 1,2,3,4,6,8,12,16,32]``.
 """
 from __future__ import annotations

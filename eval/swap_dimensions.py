@@ -5,7 +5,9 @@ A diagnostic for one scene and one sample count.  The *swap sampler* defined her
 ``next_1d`` / ``next_2d`` call in Mitsuba's order: aperture, time, then the integrator's) is in a
 chosen set get the value ``zsobol`` would have returned for that request -- ``zsobol``'s own
 dimension numbering and hashes, so a set holding every request renders ``zsobol``'s image bit for bit,
-and the empty set ``vcsampler``'s (the tests check both).  Comparing the blurred and plain MSE of, say,
+and the empty set ``vcsampler``'s (the tests check both; bit for bit with a box reconstruction filter,
+as the harness's scenes have -- with a wider filter Mitsuba's splatting order alone makes two renders
+of one sampler differ by float rounding).  Comparing the blurred and plain MSE of, say,
 "film from zsobol" and "everything but the film from zsobol" with both samplers says which part of the
 sample vector a difference between them comes from.  Each sample stays exactly uniform (each request
 is one of the two samplers' values); only the cross-dimension structure between swapped and kept
@@ -19,7 +21,9 @@ better).  References come from the harness's cache (``--cache``, rendered there 
     python eval/swap_dimensions.py --scene dof_motion --spp 4 --seeds 64 --swap 0 --swap 3 --swap 1-40
 
 ``--scene`` takes a built-in scene name or a scene file; ``--swap`` a set of request indices (``0``,
-``1,2``, ``1-40``), repeatable; ``vcsampler`` and ``zsobol`` themselves are always rendered.
+``1,2``, ``1-40``), repeatable; ``vcsampler`` and ``zsobol`` themselves are always rendered;
+``--property KEY=VALUE`` sets a property of ``vcsampler`` and of the swap sampler (e.g.
+``wavelength_samples=1``).  Request indices past the scene's last request change nothing.
 ``--zsobol-offset D`` numbers zsobol's dimensions from ``D`` in the swapped sets: zsobol's digit
 permutations (as pbrt-v4's) depend on the dimension but not on the seed, so the ordering of its
 pixels in one dimension is the same in every render; ``--swap 0-99 --zsobol-offset 100`` is zsobol
@@ -46,8 +50,9 @@ def parse_set(text: str) -> tuple[int, ...]:
     for part in text.split(","):
         part = part.strip()
         lo, sep, hi = part.partition("-")
-        if not lo.isdigit() or (sep and not hi.isdigit()):
-            raise ValueError(f"--swap: request indices such as '0', '1,2' or '1-40' are expected, got {text!r}")
+        if not lo.isdigit() or (sep and not (hi.isdigit() and int(hi) >= int(lo))):
+            raise ValueError(f"--swap: request indices such as '0', '1,2' or '1-40' (a <= b) are expected, "
+                             f"got {text!r}")
         out.update(range(int(lo), int(hi) + 1) if sep else (int(lo),))
     return tuple(sorted(out))
 
@@ -143,15 +148,30 @@ def main(argv=None) -> int:
                     help="zsobol dimension of request 0 in the swapped sets (default 0: zsobol's own numbering)")
     ap.add_argument("--cache", default="swap_cache", help="reference cache folder (the harness's layout)")
     ap.add_argument("--ref-spp", type=int, default=4096, help="reference samples per pixel (default 4096)")
-    ap.add_argument("--variant", default=None, help="Mitsuba variant (default: llvm_ad_rgb)")
+    ap.add_argument("--variant", default=None, help="Mitsuba variant, llvm_* or cuda_* (default: llvm_ad_rgb)")
+    ap.add_argument("--property", action="append", default=[], metavar="KEY=VALUE",
+                    help="a property of vcsampler (and of the swap sampler), e.g. wavelength_samples=1 (repeatable)")
     args = ap.parse_args(argv)
+    if args.variant and not args.variant.startswith(("llvm", "cuda")):
+        ap.error(f"--variant must be a llvm_* or cuda_* variant (the swap sampler is wavefront only), got "
+                 f"{args.variant!r}")
+    props = {}
+    for item in args.property:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            ap.error(f"--property must be KEY=VALUE, got {item!r}")
+        props[key] = int(value) if value.lstrip("-").isdigit() else value
+    try:
+        swaps = [(s, parse_set(s)) for s in args.swap]
+    except ValueError as e:
+        ap.error(str(e))
     if args.spp < 1 or args.spp & (args.spp - 1):
         ap.error(f"--spp must be a power of two >= 1, got {args.spp}")
     if not 0 <= args.zsobol_offset < 1 << 20:
         ap.error(f"--zsobol-offset must be in [0, {1 << 20}), got {args.zsobol_offset}")
     if args.seeds < 2:
         ap.error(f"--seeds must be >= 2, got {args.seeds}")
-    sets = [("vcsampler", ()), ("zsobol", None)] + [(s, parse_set(s)) for s in args.swap]
+    sets = [("vcsampler", ()), ("zsobol", None)] + swaps
 
     import mitsuba as mi
 
@@ -174,7 +194,8 @@ def main(argv=None) -> int:
     print("|---|---|---|---|---|---|")
     for label, swapped in sets:
         name = "zsobol" if swapped is None else register(swapped, args.zsobol_offset)
-        scene = source.load({"type": name, "sample_count": args.spp}, Path(args.cache) / "assets")
+        extra = {} if swapped is None else props  # zsobol takes none of vcsampler's properties
+        scene = source.load({"type": name, "sample_count": args.spp, **extra}, Path(args.cache) / "assets")
         vals = {"mse": [], "mse_blur1": [], "mse_blur2": []}
         for seed in range(args.seeds):
             img = np.array(mi.render(scene, spp=args.spp, seed=seed), dtype=np.float32)[..., :3]

@@ -41,6 +41,12 @@ def test_scenes_render_in_spectral_and_mono_variants(mi_variant, assets):
                 img = np.array(mi.render(entries.load_scene(d), spp=2, seed=0))
                 assert img.shape == (8, 8, channels) and np.all(np.isfinite(img)) and img.mean() > 0.005, name
                 assert metrics.mse(metrics.error_image(img, img)) == 0.0
+            # the reference of a one-channel film is written and read back as grey RGB, its batches' mean
+            src = sources.BuiltinScene("cornell", 8, var)
+            ref, meta = references.cached_reference(assets / f"cache-{var}", src, 64, batches=2)
+            direct = [references.render_batch(src, entries.REFERENCE_SAMPLER, 64, 2, b, assets)[0] for b in (0, 1)]
+            want = np.mean([metrics.luminance(d) for d in direct], axis=0)
+            assert ref.shape == (8, 8, 3) and np.allclose(metrics.luminance(ref), want, rtol=1e-5, atol=1e-6)
     finally:
         mi.set_variant(mi_variant)
         vs.register()

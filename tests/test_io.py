@@ -52,6 +52,10 @@ def test_rgb_exr_roundtrip_and_errors(tmp_path):
     img = np.random.default_rng(0).random((5, 7, 3)).astype(np.float32)
     path = io.write_rgb_exr(tmp_path / "i.exr", img)
     np.testing.assert_array_equal(io.read_rgb_exr(path), img)
+    grey = img[..., :1]  # a monochrome film: written as grey RGB
+    np.testing.assert_array_equal(io.read_rgb_exr(io.write_rgb_exr(tmp_path / "g.exr", grey)), np.repeat(grey, 3, 2))
+    with pytest.raises(ValueError, match="shape"):
+        io.write_rgb_exr(tmp_path / "two.exr", img[..., :2])
     with pytest.raises(FileNotFoundError, match="does not exist"):
         io.read_rgb_exr(tmp_path / "missing.exr")
     (tmp_path / "junk.exr").write_bytes(b"no")

@@ -480,16 +480,17 @@ def test_hero_wavelengths_fill_the_strata(mi):
 
 
 def test_hero_wavelength_offsets_keep_samples_uniform(mi):
-    """With wavelength_samples = 4 a fixed pixel, sample and 1D dimension over 64 seeds is uniform."""
+    """With wavelength_samples = 4, one fixed lane (pixel 1, sample 3 of 8) of a 1D dimension over 256
+    seeds is uniform on [0, 1) (Kolmogorov-Smirnov, 1e-3 level): the block offset keeps each sample
+    uniform in its stratum and the stratum uniform."""
     from scipy import stats
     vals = []
     s = _sampler(mi, "vcsampler", 8, 3, 1, wavelength_samples=4)
-    for seed in range(64):
+    for seed in range(256):
         s.seed(seed, 24)
         s.next_2d()
-        vals.append(_np(s.next_1d()))
-    counts = np.histogram(np.concatenate(vals), bins=16, range=(0, 1))[0]
-    assert stats.chisquare(counts).pvalue > 1e-4
+        vals.append(_np(s.next_1d())[8 + 3])
+    assert stats.kstest(vals, "uniform").pvalue > 1e-3
 
 
 @pytest.mark.parametrize("opts", [{}, {"rotations": "mask"}, {"pattern": "net"}])

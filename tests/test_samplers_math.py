@@ -1,6 +1,8 @@
 """Numpy-only parts of the sampler plugins: hashing, base point sets, film binding, ZSobol indexing."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -131,3 +133,23 @@ def test_rank1_lattice(n):
         assert {((x + bx) % n, (y + by) % n) for x, y in lattice} == lattice
     if n >= 64:  # well spread: minimum distance above 80 % of the hexagonal lattice's
         assert patterns.min_distance2(n, g) >= 0.8 ** 2 * 2 * n / np.sqrt(3)
+
+
+def test_hero_offset_blocks_fill_the_wavelength_strata():
+    """hero_offset_block's claim for every n < 70 and W = 2..8 (exactly, in fixed point as the plugin adds
+    it): the n W points {x_k + i/W} of x_k = (k + {u + a_k/W})/n fill the n W strata of width 1/(n W),
+    whatever the offset u; with W = 1 (or gcd(n, W) = 1) the blocks are all 0 -- the plain set."""
+    from vcsampler.samplers.vcsampler import _scale_down, fixed_fraction, hero_offset_block
+    rng = np.random.default_rng(8)
+    for w in range(1, 9):
+        for n in range(1, 70):
+            k = np.arange(n, dtype=np.uint32)
+            a = np.asarray(hero_offset_block(k, n, w), dtype=np.uint32)
+            assert np.array_equal(a, (k.astype(np.int64) * math.gcd(n, w)) // n)
+            if math.gcd(n, w) == 1:
+                assert not a.any()
+            for u in rng.integers(0, 2 ** 32, 8, dtype=np.uint64).astype(np.uint32):
+                x = fixed_fraction(k, n) + _scale_down(u + fixed_fraction(a, w), n)  # uint32, wrapping
+                heroes = (x.astype(np.uint64)[:, None] * w + (np.arange(w, dtype=np.uint64) << 32)[None, :])
+                cells = (heroes * n >> 32) % (n * w)  # the stratum of width 1/(n w) of x_k + i/w, exactly
+                assert len(np.unique(cells)) == n * w, (n, w)

@@ -214,9 +214,19 @@ def cache_dir() -> Path:
 # images
 
 def write_rgb_exr(path, img) -> Path:
-    """Write an ``(H, W, 3)`` image as float32 RGB OpenEXR (ZIP compression, scanlines), atomically."""
+    """Write an ``(H, W, 3)`` image as float32 RGB OpenEXR (ZIP compression, scanlines), atomically.
+
+    An ``(H, W)`` or ``(H, W, 1)`` image (a monochrome variant's film) is written as grey RGB; anything
+    else without three channels is a ``ValueError``."""
     import OpenEXR
-    arr = np.ascontiguousarray(np.asarray(img, dtype=np.float32)[..., :3])
+    arr = np.asarray(img, dtype=np.float32)
+    if arr.ndim == 2:
+        arr = arr[..., None]
+    if arr.ndim == 3 and arr.shape[2] == 1:
+        arr = np.repeat(arr, 3, axis=2)
+    if arr.ndim != 3 or arr.shape[2] < 3:
+        raise ValueError(f"an RGB OpenEXR image must be (H, W, 3), (H, W, 1) or (H, W), got shape {arr.shape}")
+    arr = np.ascontiguousarray(arr[..., :3])
 
     def write(tmp):
         header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}

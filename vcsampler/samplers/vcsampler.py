@@ -35,8 +35,8 @@
  * - ``wavelength_samples``
    - int in [1, 64]
    - the variant's
-   - wavelengths Mitsuba draws from one 1D sample (``u + i/W``, its hero-wavelength sampling: 4 in
-     spectral variants, 1 otherwise): the 1D sets are stratified modulo ``1/W`` as well (design below)
+   - wavelengths Mitsuba draws from one 1D sample ``x`` (``x + i/W``, its hero-wavelength sampling: 4
+     in spectral variants, 1 otherwise): the 1D sets are stratified modulo ``1/W`` as well (design below)
  * - ``mask``
    - string
    - --
@@ -87,7 +87,11 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
   ``(k + {u + a/W}) / n``.  Then the ``nW`` wavelength samples of a pixel fill the ``nW`` strata of
   width ``1/(nW)`` once each (:func:`hero_offset_block`, proof there), and each sample stays
   uniform in its stratum (``{u + a/W}`` is uniform for a uniform ``u``).  ``W = 1`` (RGB, mono)
-  and odd ``n`` leave the set as it was.
+  and odd ``n`` leave the set as it was.  The sampler cannot tell the wavelength request from the
+  other 1D requests, so the offsets apply to all of them; the error stays a 1-periodic function of
+  ``u``, continuous for ``1/W``-periodic integrands (the wavelength sums) but, for others, with a jump
+  where a block's offset wraps (``u = 1 - a/W``): on smooth 1D integrands 3-30 % more error at even
+  counts but 4 (6 % less there), on steps the same (``eval/hero_wavelengths.py``).
 * 2D dimensions -- the ``pattern`` property (:class:`Pattern`):
 
   - ``lattice`` (default): the Korobov rank-1 lattice ``(k/n, {k g/n})`` with the best minimum distance
