@@ -16,7 +16,10 @@ so the per-pixel error image shows how the sampler distributes error over the sc
   emitter pair), and the rescaled ``(4 x - i, y)`` meets a random edge of that strip -- the sub-sets
   of a pixel's points that fall in one strip are what integrates each light;
 * ``products`` -- 192 products ``f(x0, x1) g(x2, x3)`` of an edge on each pair (the pairing of the two
-  pairs' samples inside a pixel matters: cross-pair structure).
+  pairs' samples inside a pixel matters: cross-pair structure);
+* ``bands 2-3`` -- 256 thin bands ``|x cos t + y sin t - c| < w/2`` of random direction, position and
+  width ``w`` in [0.01, 0.06] on pair 2-3: the shadow of a thin occluder (a wire) on a light's sample
+  domain.
 
 (Hundreds of edges: the error of one edge depends strongly on its direction, and with 192 of them the
 ratios between two samplers moved by up to 10 % from one draw to another.)
@@ -55,7 +58,20 @@ def families(seed: int = 20261215):
             "bumps 2-3": (1, integrands.bumps(128, rng)), "boxes 2-3": (1, boxes),
             "products": (None, (integrands.edges(192, rng), integrands.edges(192, rng)))}
     fams["strips 2-3"] = (1, Strips(STRIPS, integrands.edges(128 * STRIPS, rng)))  # drawn last: the others as before
+    fams["bands 2-3"] = (1, bands(256, rng))  # drawn after the strips: the tables above as before
     return fams
+
+
+def bands(count: int, rng):
+    """``count`` thin bands as the pair of edges ``(lo, hi)`` whose difference of indicators they are:
+    ``1[d < c + w/2] - 1[d < c - w/2]``, ``d = x cos t + y sin t``, exact integrals from the edges'."""
+    from vcsampler.optimize import integrands
+    theta = rng.uniform(0.0, np.pi, count)
+    normal = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    c = (normal * rng.uniform(0.0, 1.0, (count, 2))).sum(axis=1)
+    half = rng.uniform(0.005, 0.03, count)
+    lo, hi = (np.concatenate([normal, (c + sign * half)[:, None]], axis=1) for sign in (-1.0, 1.0))
+    return tuple(integrands.Family("edge", q, integrands.halfplane_areas(q), integrands.AREA, 1.0) for q in (lo, hi))
 
 
 #: strips of the light-selection family
@@ -99,6 +115,10 @@ def errors(samples, fams):
         if isinstance(fam, Strips):
             s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
             out[name] = fam.errors(s).reshape(-1, h, w)
+        elif pair is not None and isinstance(fam, tuple):  # bands: the difference of two edges
+            s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
+            lo, hi = (integrands.error_table(s, f).T.astype(np.float64) for f in fam)
+            out[name] = (hi - lo).reshape(-1, h, w)
         elif pair is not None:
             s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
             out[name] = integrands.error_table(s, fam).T.reshape(-1, h, w).astype(np.float64)
