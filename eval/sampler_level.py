@@ -112,15 +112,13 @@ def errors(samples, fams):
     h, w, n, _ = samples.shape
     out = {}
     for name, (pair, fam) in fams.items():
+        s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2) if pair is not None else None
         if isinstance(fam, Strips):
-            s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
             out[name] = fam.errors(s).reshape(-1, h, w)
         elif pair is not None and isinstance(fam, tuple):  # bands: the difference of two edges
-            s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
             lo, hi = (integrands.error_table(s, f).T.astype(np.float64) for f in fam)
             out[name] = (hi - lo).reshape(-1, h, w)
         elif pair is not None:
-            s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2)
             out[name] = integrands.error_table(s, fam).T.reshape(-1, h, w).astype(np.float64)
         else:
             f, g = fam

@@ -213,12 +213,10 @@ def cache_dir() -> Path:
 # --------------------------------------------------------------------------------------------------
 # images
 
-def write_rgb_exr(path, img) -> Path:
-    """Write an ``(H, W, 3)`` image as float32 RGB OpenEXR (ZIP compression, scanlines), atomically.
-
-    An ``(H, W)`` or ``(H, W, 1)`` image (a monochrome variant's film) is written as grey RGB; anything
-    else without three channels is a ``ValueError``."""
-    import OpenEXR
+def as_rgb(img) -> np.ndarray:
+    """The ``R``, ``G``, ``B`` channels of an image as contiguous ``float32 (H, W, 3)``: an ``(H, W)`` or
+    ``(H, W, 1)`` image (a monochrome variant's film) as grey RGB, channels past the third dropped;
+    anything else without three channels is a ``ValueError``."""
     arr = np.asarray(img, dtype=np.float32)
     if arr.ndim == 2:
         arr = arr[..., None]
@@ -226,7 +224,14 @@ def write_rgb_exr(path, img) -> Path:
         arr = np.repeat(arr, 3, axis=2)
     if arr.ndim != 3 or arr.shape[2] < 3:
         raise ValueError(f"an RGB OpenEXR image must be (H, W, 3), (H, W, 1) or (H, W), got shape {arr.shape}")
-    arr = np.ascontiguousarray(arr[..., :3])
+    return np.ascontiguousarray(arr[..., :3])
+
+
+def write_rgb_exr(path, img) -> Path:
+    """Write an ``(H, W, 3)`` image (or a grey one, :func:`as_rgb`) as float32 RGB OpenEXR (ZIP
+    compression, scanlines), atomically."""
+    import OpenEXR
+    arr = as_rgb(img)
 
     def write(tmp):
         header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..io import as_rgb
 from . import metrics
 
 #: the AOVs rendered for the denoiser: albedo and shading normal (world space, in [-1, 1])
@@ -79,10 +80,7 @@ def denoised(color, albedo=None, normal=None) -> np.ndarray:
     import pyoidn
 
     def prep(x, lo, hi):
-        x = np.asarray(x, dtype=np.float32)
-        if x.ndim == 3 and x.shape[2] == 1:  # a monochrome variant's film: grey RGB
-            x = np.repeat(x, 3, axis=2)
-        x = np.nan_to_num(x[..., :3], nan=0.0, posinf=0.0, neginf=0.0)
+        x = np.nan_to_num(as_rgb(x), nan=0.0, posinf=0.0, neginf=0.0)  # a monochrome film as grey RGB
         return np.ascontiguousarray(np.clip(x, lo, hi))
     c = prep(color, 0.0, None)
     aux = {} if albedo is None else {"albedo": prep(albedo, 0.0, 1.0), "normal": prep(normal, -1.0, 1.0)}
