@@ -8,8 +8,16 @@
 2. At the counts where the lattice is degenerate (4, 6): masks optimised for the lattice and for the
    best Latin set, scored on held-out edges and bumps that every pixel shares (the shading
    dimensions' model) -- plain and blurred ratios over independent.
+3. Candidates for the shading dimensions, light selection included: for every Korobov generator ``g``
+   (``g`` and ``n - g`` are mirror images, so ``g <= n/2``; ``g`` and its inverse mod ``n`` are the same
+   lattice with the coordinates swapped), the Latin set of the film at 4 and 6 spp and the searched net at
+   powers of two up to 16, the MSE under random rotations on random edges, smooth bumps, axis-aligned
+   rectangles and light selection among ``S = 2, 3, 4, 8`` lights (Mitsuba's emitter selection: the
+   first coordinate picks strip ``floor(S x)`` and is rescaled, ``S x - i``; a random edge per strip),
+   as the ratio shipped shading set / candidate (higher is better; the shipped set first).
 
-Run: ``python eval/base_sets.py [--counts 3,4,5,6,7,8]`` (n = 8 takes a minute: 5040 permutations).
+Run: ``python eval/base_sets.py [--counts 3,4,5,6,7,8] [--shading 4,6,8,16,24,32]`` (n = 8 takes a minute:
+5040 permutations).
 """
 from __future__ import annotations
 
@@ -77,10 +85,70 @@ def optimised_blur(base, n: int, side: int = 64, seeds: int = 4):
     return out
 
 
+def strip_mse(sets, lights: int, edges) -> float:
+    """MSE of ``sets`` (``(V, n, 2)``) on light-selection integrands: ``g_i(S x - i, y)``, ``i = floor(S x)``,
+    ``g_i`` the edge ``S f + i`` of ``edges`` (``S = lights``)."""
+    i = np.minimum((sets[..., 0] * lights).astype(np.int64), lights - 1)
+    xr, y = sets[..., 0] * lights - i, sets[..., 1]
+    p = edges.params.reshape(-1, lights, 3)
+    exact = edges.integrals.reshape(-1, lights).mean(axis=1)
+    err = [((p[f][i][..., 0] * xr + p[f][i][..., 1] * y < p[f][i][..., 2]).mean(axis=1) - exact[f]) ** 2
+           for f in range(len(p))]
+    return float(np.mean(err))
+
+
+def shading_candidates(n: int):
+    """The shipped shading set of count ``n`` first, then every other generator ``g <= n/2`` coprime to
+    ``n``, the film's Latin set and (powers of two up to 16) the searched net."""
+    import math
+
+    from vcsampler.optimize import bases
+    from vcsampler.optimize.rotations import TrainingConfig, count_bases
+    from vcsampler.points.lattice import reduced_basis
+    shipped = count_bases(n, TrainingConfig())[1]
+    out = [shipped]
+    k = np.arange(n)
+    for g in range(1, n // 2 + 1):
+        if math.gcd(g, n) == 1 and shipped.name != f"lattice g={g}":
+            out.append(bases.BaseSet(np.stack([k / n, (k * g % n) / n], axis=1), reduced_basis(n, g), f"lattice g={g}"))
+    if n in bases.FILM_LATIN:
+        out.append(bases.latin_base(n, bases.FILM_LATIN[n]))
+    if n & (n - 1) == 0 and 2 <= n <= 16:
+        out.append(bases.net_base(n))
+    return out
+
+
+def shading_table(counts) -> None:
+    from vcsampler.optimize import integrands
+    rng = np.random.default_rng(11)
+    fams = {"edges": integrands.edges(512, rng), "bumps": integrands.bumps(128, rng),
+            "rectangles": integrands.rectangles(512, rng)}
+    lights = {s: integrands.edges(64 * s, rng) for s in (2, 3, 4, 8)}
+    shifts = rng.random((256, 2))
+    cols = list(fams) + [f"{s} lights" for s in lights]
+    print("\n## Shading candidates under random rotations (shipped / candidate MSE; light selection among S lights)\n")
+    print("| n | base set | " + " | ".join(cols) + " |")
+    print("|---|---|" + "---|" * len(cols))
+    for n in counts:
+        ref = None
+        for base in shading_candidates(n):
+            sets = base.sets(shifts)
+            mse = [float((integrands.error_table(sets, f).astype(np.float64) ** 2).mean()) for f in fams.values()]
+            mse += [strip_mse(sets, s, e) for s, e in lights.items()]
+            ref = ref or mse
+            print(f"| {n} | {base.name} | " + " | ".join(f"{r / m:.2f}" for r, m in zip(ref, mse)) + " |", flush=True)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--counts", default="3,4,5,6,7,8")
+    ap.add_argument("--counts", default="3,4,5,6,7,8", help="counts of sections 1 (all permutations: n <= 8)")
+    ap.add_argument("--shading", default="4,6,8,16,24,32", help="counts of section 3 ('' skips it)")
+    ap.add_argument("--only-shading", action="store_true", help="print section 3 only")
     args = ap.parse_args(argv)
+    shading = [int(x) for x in args.shading.split(",") if x]
+    if args.only_shading:
+        shading_table(shading)
+        return 0
     from vcsampler.optimize import bases, integrands
     rng = np.random.default_rng(7)
     fams = (integrands.edges(256, rng), integrands.bumps(64, rng))
@@ -99,6 +167,8 @@ def main(argv=None) -> int:
         for base in (bases.lattice_base(n), bases.latin_base(n, sigma)):
             (ep, eb), (bp, bb) = optimised_blur(base, n)
             print(f"| {n} | {base.name} | {ep:.2f} | {eb:.2f} | {bp:.2f} | {bb:.2f} |", flush=True)
+    if shading:
+        shading_table(shading)
     return 0
 
 

@@ -1,5 +1,6 @@
 """The rotation-mask optimiser: integrands, the energy and its swap updates, masks, files, uniformity."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -405,3 +406,30 @@ def test_optimize_command(tmp_path, capsys):
         assert main(argv) == 2
         assert word in capsys.readouterr().err
         assert not (tmp_path / "bad.npz").exists()
+
+
+BASE_SETS_SCRIPT = Path(__file__).resolve().parents[1] / "eval" / "base_sets.py"
+
+
+@pytest.mark.skipif(not BASE_SETS_SCRIPT.exists(), reason="needs the checkout's eval/ folder (not in the wheel)")
+def test_base_sets_script_light_selection():
+    """eval/base_sets.py's light-selection error: with one light it is the plain edge error; with two, a
+    set whose strips hold stratified halves beats one whose strips do not (the diagonal at 4 points:
+    the two points of a strip a quarter apart); the shipped shading set comes first among the candidates."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("base_sets_script", BASE_SETS_SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    rng = np.random.default_rng(5)
+    e = integrands.edges(64, rng)
+    sets = rng.random((32, 4, 2))
+    plain = float((integrands.error_table(sets, e).astype(np.float64) ** 2).mean())
+    assert mod.strip_mse(sets, 1, e) == pytest.approx(plain, rel=1e-6)
+    shifts = rng.random((256, 2))
+    two = integrands.edges(2 * 256, rng)
+    diagonal = mod.strip_mse(bases.lattice_base(4).sets(shifts), 2, two)
+    latin = mod.strip_mse(bases.latin_base(4, (0, 2, 3, 1)).sets(shifts), 2, two)
+    assert latin < 0.95 * diagonal
+    cands = mod.shading_candidates(16)
+    assert cands[0].name == rotations.count_bases(16, TrainingConfig())[1].name
+    assert len({c.name for c in cands}) == len(cands)
