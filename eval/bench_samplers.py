@@ -10,11 +10,18 @@ around ``mi.render`` + ``dr.eval`` + ``dr.sync_thread``, and the process CPU tim
 (all threads: less sensitive to other processes on a shared machine).  Prints the medians per sampler
 and the ratios side by side.  Run on a quiet machine:
 
-    .venv/bin/python eval/bench_samplers.py [--rounds 7] [--warmup 2] [--size 256] [--spp 64]
+    .venv/bin/python eval/bench_samplers.py [--rounds 7] [--warmup 2] [--size 256] [--spp 64] [--value-order]
 
 ``--variant`` picks the Mitsuba variant (default: :func:`vcsampler.variant`'s choice); ``--scalar`` is the
 measurement of the ``scalar_rgb`` fallback (a machine without libLLVM >= 17), a 64x64 Cornell box at
 4 spp: ``--variant scalar_rgb --size 64 --spp 4``.
+
+``--value-order`` adds two rows that isolate what the *values* cost: ``vcsampler`` with the shipped masks of
+the count, whose shading masks (1-3) are replaced by the raster-order permutation (neighbouring pixels get
+neighbouring rotations: coherent rays) and by a random one -- the same code and gathers as the default,
+only the arrangement differs, so the rows' gap to the default is the cost of its blue-noise arrangement
+(neighbouring pixels' bounce rays deliberately differ, which the renderer's vectorised traversal pays
+for), not of the sampler's arithmetic.
 
 ``--sampling-only`` times the samplers alone (8 x (next_2d + next_1d) over size^2 * spp lanes, no
 rendering); ``--blue-noise`` prints, per sampler, the fraction of the 1-spp error power of a smooth
@@ -42,6 +49,8 @@ def main(argv=None) -> int:
     ap.add_argument("--scalar", action="store_true", help="--variant scalar_rgb --size 64 --spp 4")
     ap.add_argument("--sampling-only", action="store_true")
     ap.add_argument("--blue-noise", action="store_true")
+    ap.add_argument("--value-order", action="store_true",
+                    help="add vcsampler with its shading masks in raster order and in a random order")
     args = ap.parse_args(argv)
     if args.scalar:
         args.variant, args.size, args.spp = "scalar_rgb", 64, 4
@@ -62,6 +71,11 @@ def main(argv=None) -> int:
     if args.sampling_only:
         return sampling_only(mi, dr, names, args)
 
+    labels = {}
+    if args.value_order:
+        import tempfile
+        labels = value_order_specs(args.spp, tempfile.mkdtemp(prefix="vcs-bench-"))
+        specs += list(labels)
     scenes = {}
     for name in specs:
         d = mi.cornell_box()
@@ -97,8 +111,34 @@ def main(argv=None) -> int:
         med, cmed = statistics.median(times[name]), statistics.median(cpu[name])
         ratio = f"{med / ref:8.3f}" if ref else "       -"
         cratio = f"{cmed / cref:10.3f}" if cref else "         -"
-        print(f"{name:<26}{med:11.4f}{min(times[name]):11.4f}{ratio}{cmed:11.3f}{cratio}")
+        print(f"{labels.get(name, name):<26}{med:11.4f}{min(times[name]):11.4f}{ratio}{cmed:11.3f}{cratio}")
     return 0
+
+
+def value_order_specs(spp: int, folder) -> dict:
+    """``{spec: label}``: rotation files in ``folder`` holding the shipped masks of ``spp`` with masks 1-3
+    replaced by the raster-order permutation and by a random one (seed 0); the film mask is kept."""
+    import dataclasses
+    from pathlib import Path
+
+    import numpy as np
+
+    from vcsampler.optimize import default_rotations
+    from vcsampler.optimize.rotations import RotationSet
+    shipped = default_rotations()
+    masks = shipped.get(spp)
+    if masks is None or masks.masks < 2:
+        raise SystemExit(f"--value-order: the shipped set has no shading masks for {spp} spp")
+    side = masks.side
+    out = {}
+    for label, order in (("vcsampler, raster masks", np.arange(side * side)),
+                         ("vcsampler, random masks", np.random.default_rng(0).permutation(side * side))):
+        values = np.array(masks.values)
+        values[1:] = order.reshape(side, side)
+        path = Path(folder) / (label.split(", ")[1].replace(" ", "_") + ".npz")
+        RotationSet(shipped.config, {spp: dataclasses.replace(masks, values=values)}).save(path)
+        out[f"vcsampler:rotation_masks={path}"] = label
+    return out
 
 
 def _sampler(mi, name, spp, w, h, **extra):

@@ -640,3 +640,32 @@ def test_swap_sampler_serves_each_request_from_the_chosen_sampler(mi):
     assert not same(draws(mod.register(tuple(range(8)), 100))[0], theirs[0])
     one = draws(mod.register((2,)))
     assert all(same(one[r], theirs[r] if r == 2 else ours[r]) for r in range(len(kinds)))
+
+
+def test_film_set_branch_only_where_dimension_0_can_occur(mi, vs):
+    """The film's own base set is traced only for the first request since seed / advance; a path-traced
+    render at a count whose film set differs from the shading set (4 spp: a net against the lattice,
+    requests inside Mitsuba's symbolic loop) equals the render that traces it for every request."""
+    import drjit as dr
+    jit = bool(dr.is_jit_v(mi.Float))
+    s = _sampler(mi, "vcsampler", 4, 4, 4)
+    s.seed(1, 64)
+    assert s._may_be_first()
+    s.next_2d()
+    assert s._may_be_first() == (not jit)
+    s.advance()
+    assert s._may_be_first()
+    if not jit:
+        pytest.skip("scalar variants compute every lane's value in numpy (no branch to skip)")
+
+    def render(always):
+        d = mi.cornell_box()
+        d["integrator"] = {"type": "path", "max_depth": 4}
+        d["sensor"]["film"].update(width=24, height=24)
+        d["sensor"]["sampler"] = {"type": "vcsampler", "sample_count": 4}
+        sc = vs.load_dict(d, parallel=False)
+        if always:
+            sc.sensors()[0].sampler()._may_be_first = lambda: True
+        return np.array(mi.render(sc, seed=2))
+    assert vs.load_dict({"type": "vcsampler", "sample_count": 4}).optimized_masks().film.box is not None
+    np.testing.assert_allclose(render(False), render(True), rtol=1e-5, atol=1e-7)

@@ -231,6 +231,7 @@ class ScreenSampler:
         self._tables = Tables()
         self._seeded = False
         self._passes = 0
+        self._traced = 0            # requests traced since the last seed / advance (_may_be_first)
         self._spp_pp = 1
         self._scalar_group = None   # scalar variants: (render seed, tile x, tile y, tile size) of the tables
         self._scalar_tables = {}    # (round, dimension, kind) -> (next dimension, values...) of that tile
@@ -442,6 +443,7 @@ class ScreenSampler:
         self._jbase = dr.opaque(mi.UInt32, jbase)
         self._rkey = hashing.combine(self._key, dr.opaque(mi.UInt32, rnd))
         self._dim = mi.UInt32(0)
+        self._traced = 0
 
     def advance(self):
         # not mi.Sampler.advance: from Python it dispatches back into this override (nanobind
@@ -457,7 +459,17 @@ class ScreenSampler:
     def _next_dim(self):
         d = self._dim
         self._dim = d + 1  # never `+=` (in place: would change `d` too)
+        self._traced += 1
         return d
+
+    def _may_be_first(self) -> bool:
+        """Whether the next request can be dimension 0 of a sample: always in scalar variants (numpy
+        values per lane); under a JIT, when no request was traced since the last ``seed`` / ``advance``
+        (Python counts the requests in the order it traces them: a request inside a symbolic loop or
+        branch that follows another request of the pass has a dimension >= 1 in every iteration;
+        only symbolic branches whose first requests differ could make a later-traced request the
+        first one executed)."""
+        return not self._jit or self._traced == 0
 
     def _sample_index(self):
         return self._jbase + self._s

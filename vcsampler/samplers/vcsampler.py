@@ -133,7 +133,9 @@ the rotation is a wrapping add (``u / n``: a shift right by ``log2 n``), and the
 become the float32 sample.  Lattice points are computed in the kernel (``floor(k 2**32 / n)`` by a
 multiply and a division by the constant ``n``, :func:`fixed_fraction`), not gathered from a table: the
 same bits, one gather per dimension (the mask's) instead of two or three; the film's own base set,
-where it differs (a net, a Latin set), is gathered for dimension 0 only.  Hashes are Wellons'
+where it differs (a net, a Latin set), is gathered for dimension 0 only, and traced only for the first
+request since ``seed`` / ``advance`` (inside Mitsuba's symbolic loops every later request is a shading
+dimension: :meth:`~vcsampler.samplers.base.ScreenSampler._may_be_first`).  Hashes are Wellons'
 lowbias32 (:mod:`vcsampler.samplers.hashing`), not TEA with 4 rounds.
 """
 from __future__ import annotations
@@ -493,8 +495,11 @@ class Values:
             u = u + fixed_fraction(hero_offset_block(k, n, self.wavelengths), self.wavelengths)
         return start + _scale_down(u, n)
 
-    def value_2d(self, lanes: Lanes, dim):
+    def value_2d(self, lanes: Lanes, dim, film: bool = True):
         """Fixed-point ``(x, y)``: the pattern's base point of the sample, moved by the mask values.
+
+        ``film``: whether ``dim`` can be dimension 0 (False: the film's own base set is not computed,
+        :meth:`ScreenSampler._may_be_first`; a literal ``dim`` decides it in the kernel anyway).
 
         ``lattice``: rotation ``(u_x B1 + u_y B2) / n`` with the lattice's reduced basis ``B1, B2``, a
         shift within one lattice cell (1-periodic in the mask values, as in 1D).  ``net``: the strata
@@ -532,7 +537,7 @@ class Values:
         else:
             px, py = ops.gather(base, 2 * k), ops.gather(base, 2 * k + 1)
         x, y = self._moved(px, py, ux, uy, self.basis, self.box)
-        if not self.split:
+        if not self.split or not film:
             return x, y
         # dimension 0 moves the film's own base set, gathered for it only (a literal dimension folds the
         # masked gather away)
@@ -641,7 +646,8 @@ class VCSampler(ScreenSampler):
         return self._tables.values.value_1d(self._lanes(), self._next_dim())
 
     def _sample_2d(self):
-        return self._tables.values.value_2d(self._lanes(), self._next_dim())
+        first = self._may_be_first()
+        return self._tables.values.value_2d(self._lanes(), self._next_dim(), film=first)
 
     def values_2d(self, x, y, index, dimension: int = 0, render_seed: int = 0):
         """What ``next_2d`` returns in 2D dimension ``dimension`` for sample ``index`` of film pixels
