@@ -13,11 +13,14 @@
    lattice with the coordinates swapped), the Latin set of the film at 4 and 6 spp and the searched net at
    powers of two up to 16, the MSE under random rotations on random edges, smooth bumps, axis-aligned
    rectangles and light selection among ``S = 2, 3, 4, 8`` lights (Mitsuba's emitter selection: the
-   first coordinate picks strip ``floor(S x)`` and is rescaled, ``S x - i``; a random edge per strip),
-   as the ratio shipped shading set / candidate (higher is better; the shipped set first).
+   first coordinate picks strip ``floor(S x)`` and is rescaled, ``S x - i``; a random edge per strip) and
+   smooth bumps periodic in one coordinate (:class:`PeriodicBumps`), as the ratio shipped shading set /
+   candidate (higher is better; the shipped set first).
+4. ``--generators COUNTS``: per count, the max-min-distance generator ``g0`` against the rule's choice
+   (:func:`generator_choice`) on those families and pixel-sized disks (``g0`` / choice MSE per family).
 
 Run: ``python eval/base_sets.py [--counts 3,4,5,6,7,8] [--shading 4,6,8,16,24,32]`` (n = 8 takes a minute:
-5040 permutations).
+5040 permutations); ``--generators 3-64,128,256`` takes 6 minutes.
 """
 from __future__ import annotations
 
@@ -97,6 +100,32 @@ def strip_mse(sets, lights: int, edges) -> float:
     return float(np.mean(err))
 
 
+class PeriodicBumps:
+    """Smooth Gaussian bumps ``exp(-(d_x^2 + d_y^2) / (2 s^2))`` periodic in coordinate ``axis``: ``d`` is the
+    distance on the circle along that axis, the plain difference along the other -- what a warp whose
+    coordinate is an azimuth makes of a smooth integrand (Mitsuba's uniform-sphere and constant-emitter
+    sampling: the first coordinate, its environment maps too up to about a texel at the seam; its sphere
+    lights: the second).  Exact
+    integrals (products of the 1D ones, error functions)."""
+
+    def __init__(self, count: int, rng, axis: int):
+        self.axis = axis
+        self.c = rng.random((count, 2))
+        self.s = rng.uniform(0.08, 0.3, count)
+        from math import erf, pi, sqrt
+        per = [s * sqrt(2 * pi) * erf(1 / (2 * sqrt(2) * s)) for s in self.s]
+        lin = [s * sqrt(pi / 2) * (erf((1 - c) / (sqrt(2) * s)) + erf(c / (sqrt(2) * s)))
+               for s, c in zip(self.s, self.c[:, 1 - axis])]
+        self.integrals = np.array(per) * np.array(lin)
+
+    def mse(self, sets) -> float:
+        """MSE of ``sets`` (``(V, n, 2)``) over the bumps."""
+        d = sets[None, ...] - self.c[:, None, None, :]
+        d[..., self.axis] = (d[..., self.axis] + 0.5) % 1.0 - 0.5
+        f = np.exp(-(d ** 2).sum(-1) / (2 * self.s[:, None, None] ** 2)).mean(-1)
+        return float(((f - self.integrals[:, None]) ** 2).mean())
+
+
 def shading_candidates(n: int):
     """The shipped shading set of count ``n`` first, then every other generator ``g <= n/2`` coprime to
     ``n``, the film's Latin set and (powers of two up to 16) the searched net."""
@@ -125,7 +154,8 @@ def shading_table(counts) -> None:
             "rectangles": integrands.rectangles(512, rng)}
     lights = {s: integrands.edges(64 * s, rng) for s in (2, 3, 4, 8)}
     shifts = rng.random((256, 2))
-    cols = list(fams) + [f"{s} lights" for s in lights]
+    periodic = {f"{'xy'[a]}-periodic bumps": PeriodicBumps(128, np.random.default_rng([11, a]), a) for a in (0, 1)}
+    cols = list(fams) + [f"{s} lights" for s in lights] + list(periodic)
     print("\n## Shading candidates under random rotations (shipped / candidate MSE; light selection among S lights)\n")
     print("| n | base set | " + " | ".join(cols) + " |")
     print("|---|---|" + "---|" * len(cols))
@@ -135,8 +165,72 @@ def shading_table(counts) -> None:
             sets = base.sets(shifts)
             mse = [float((integrands.error_table(sets, f).astype(np.float64) ** 2).mean()) for f in fams.values()]
             mse += [strip_mse(sets, s, e) for s, e in lights.items()]
+            mse += [p.mse(sets) for p in periodic.values()]
             ref = ref or mse
             print(f"| {n} | {base.name} | " + " | ".join(f"{r / m:.2f}" for r, m in zip(ref, mse)) + " |", flush=True)
+
+
+#: largest loss on any one family that :func:`generator_choice` accepts for a generator with a larger gain
+TOLERANCE = 0.95
+
+
+def generator_families(seed: int = 11):
+    """The families of :func:`generator_choice`: edges, bumps, rectangles, pixel-sized disks, light selection
+    among 2, 3, 4 and 8 lights, and bumps periodic in either coordinate -- ``{name: mse(sets)}``."""
+    from vcsampler.optimize import integrands
+    rng = np.random.default_rng(seed)
+    fams = {"edges": integrands.edges(512, rng), "bumps": integrands.bumps(128, rng),
+            "rectangles": integrands.rectangles(512, rng), "disks": integrands.disks(512, rng)}
+    from functools import partial
+
+    def family_mse(fam, sets):
+        return float((integrands.error_table(sets, fam).astype(np.float64) ** 2).mean())
+    out = {k: partial(family_mse, f) for k, f in fams.items()}
+    for lights in (2, 3, 4, 8):
+        out[f"{lights} lights"] = partial(strip_mse, lights=lights, edges=integrands.edges(64 * lights, rng))
+    for a in (0, 1):
+        out[f"{'xy'[a]}-periodic bumps"] = PeriodicBumps(128, np.random.default_rng([seed, a]), a).mse
+    return out
+
+
+def generator_choice(n: int, fams, shifts):
+    """``(g0, g, ratios)``: the max-min-distance generator ``g0`` of ``n`` points, and the generator ``g``
+    (``<= n/2``, coprime) with the largest geometric-mean gain over ``g0`` across ``fams`` among those whose
+    error on every family is at most ``1 / TOLERANCE`` times ``g0``'s (``g0`` itself qualifies); ``ratios``:
+    ``g0``'s MSE over ``g``'s per family."""
+    import math
+
+    from vcsampler.optimize import bases
+    from vcsampler.points.lattice import korobov_generator, reduced_basis
+    g0 = korobov_generator(n)
+    k = np.arange(n)
+
+    def mses(g):
+        b = bases.BaseSet(np.stack([k / n, (k * g % n) / n], axis=1), reduced_basis(n, g), f"lattice g={g}")
+        sets = b.sets(shifts)
+        return np.array([f(sets) for f in fams.values()])
+    ref = mses(g0)
+    best = (0.0, g0, np.ones(len(fams)))
+    for g in range(1, n // 2 + 1):
+        if math.gcd(g, n) != 1 or min(g, n - g) == min(g0, n - g0):
+            continue
+        r = ref / mses(g)
+        gain = float(np.exp(np.mean(np.log(r))))
+        if r.min() >= TOLERANCE and np.log(gain) > best[0]:
+            best = (float(np.log(gain)), g, r)
+    return g0, best[1], best[2]
+
+
+def generator_table(counts) -> None:
+    fams = generator_families()
+    shifts = np.random.default_rng(12).random((256, 2))
+    print("\n## Lattice generators: max-min-distance g0 against the measured choice (g0 / g MSE per family)\n")
+    print("| n | g0 | g | " + " | ".join(fams) + " | geometric mean |")
+    print("|---|---|---|" + "---|" * (len(fams) + 1))
+    for n in counts:
+        g0, g, r = generator_choice(n, fams, shifts)
+        print(f"| {n} | {g0} | {g} | " + " | ".join(f"{v:.2f}" for v in r)
+              + f" | {np.exp(np.mean(np.log(r))):.2f} |", flush=True)
 
 
 def main(argv=None) -> int:
@@ -144,7 +238,13 @@ def main(argv=None) -> int:
     ap.add_argument("--counts", default="3,4,5,6,7,8", help="counts of sections 1 (all permutations: n <= 8)")
     ap.add_argument("--shading", default="4,6,8,16,24,32", help="counts of section 3 ('' skips it)")
     ap.add_argument("--only-shading", action="store_true", help="print section 3 only")
+    ap.add_argument("--generators", default=None,
+                    help="print section 4 only, for these counts (comma-separated; ranges a-b)")
     args = ap.parse_args(argv)
+    if args.generators:
+        from vcsampler.cli.optimize import parse_counts
+        generator_table(parse_counts(args.generators))
+        return 0
     shading = [int(x) for x in args.shading.split(",") if x]
     if args.only_shading:
         shading_table(shading)

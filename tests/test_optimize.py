@@ -433,3 +433,24 @@ def test_base_sets_script_light_selection():
     cands = mod.shading_candidates(16)
     assert cands[0].name == rotations.count_bases(16, TrainingConfig())[1].name
     assert len({c.name for c in cands}) == len(cands)
+
+
+@pytest.mark.skipif(not BASE_SETS_SCRIPT.exists(), reason="needs the checkout's eval/ folder (not in the wheel)")
+def test_generator_rule():
+    """eval/base_sets.py's generator rule: at 16 spp no generator beats the max-min-distance one (g = 3) within
+    the tolerance on every family (the periodic bumps veto g = 5 and 7); at 24 it picks g = 7, better on
+    every family than g = 5; the periodic bumps' exact integrals match a fine midpoint rule."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("base_sets_script", BASE_SETS_SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    fams = mod.generator_families()
+    shifts = np.random.default_rng(12).random((256, 2))
+    g0, g, _ = mod.generator_choice(16, fams, shifts)
+    assert (g0, g) == (3, 3)
+    g0, g, ratios = mod.generator_choice(24, fams, shifts)
+    assert (g0, g) == (5, 7) and ratios.min() >= mod.TOLERANCE and np.exp(np.log(ratios).mean()) > 1.1
+    bumps = mod.PeriodicBumps(6, np.random.default_rng(3), 0)
+    t = (np.arange(400) + 0.5) / 400
+    grid = np.stack(np.meshgrid(t, t, indexing="ij"), axis=-1).reshape(1, -1, 2)
+    assert bumps.mse(grid) < 1e-8
