@@ -105,8 +105,7 @@ class PeriodicBumps:
     distance on the circle along that axis, the plain difference along the other -- what a warp whose
     coordinate is an azimuth makes of a smooth integrand (Mitsuba's uniform-sphere and constant-emitter
     sampling: the first coordinate, its environment maps too up to about a texel at the seam; its sphere
-    lights: the second).  Exact
-    integrals (products of the 1D ones, error functions)."""
+    lights: the second).  Exact integrals (products of the 1D ones, error functions)."""
 
     def __init__(self, count: int, rng, axis: int):
         self.axis = axis
