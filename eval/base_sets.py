@@ -89,15 +89,10 @@ def optimised_blur(base, n: int, side: int = 64, seeds: int = 4):
 
 
 def strip_mse(sets, lights: int, edges) -> float:
-    """MSE of ``sets`` (``(V, n, 2)``) on light-selection integrands: ``g_i(S x - i, y)``, ``i = floor(S x)``,
-    ``g_i`` the edge ``S f + i`` of ``edges`` (``S = lights``)."""
-    i = np.minimum((sets[..., 0] * lights).astype(np.int64), lights - 1)
-    xr, y = sets[..., 0] * lights - i, sets[..., 1]
-    p = edges.params.reshape(-1, lights, 3)
-    exact = edges.integrals.reshape(-1, lights).mean(axis=1)
-    err = [((p[f][i][..., 0] * xr + p[f][i][..., 1] * y < p[f][i][..., 2]).mean(axis=1) - exact[f]) ** 2
-           for f in range(len(p))]
-    return float(np.mean(err))
+    """MSE of ``sets`` (``(V, n, 2)``) on light-selection integrands among ``lights`` lights
+    (:func:`vcsampler.optimize.integrands.light_selection_errors`)."""
+    from vcsampler.optimize.integrands import light_selection_errors
+    return float((light_selection_errors(sets, lights, edges) ** 2).mean())
 
 
 class PeriodicBumps:
@@ -132,13 +127,11 @@ def shading_candidates(n: int):
 
     from vcsampler.optimize import bases
     from vcsampler.optimize.rotations import TrainingConfig, count_bases
-    from vcsampler.points.lattice import reduced_basis
     shipped = count_bases(n, TrainingConfig())[1]
     out = [shipped]
-    k = np.arange(n)
     for g in range(1, n // 2 + 1):
         if math.gcd(g, n) == 1 and shipped.name != f"lattice g={g}":
-            out.append(bases.BaseSet(np.stack([k / n, (k * g % n) / n], axis=1), reduced_basis(n, g), f"lattice g={g}"))
+            out.append(bases.lattice_base(n, g))
     if n in bases.FILM_LATIN:
         out.append(bases.latin_base(n, bases.FILM_LATIN[n]))
     if n & (n - 1) == 0 and 2 <= n <= 16:
@@ -200,13 +193,11 @@ def generator_choice(n: int, fams, shifts):
     import math
 
     from vcsampler.optimize import bases
-    from vcsampler.points.lattice import korobov_generator, reduced_basis
+    from vcsampler.points.lattice import korobov_generator
     g0 = korobov_generator(n)
-    k = np.arange(n)
 
     def mses(g):
-        b = bases.BaseSet(np.stack([k / n, (k * g % n) / n], axis=1), reduced_basis(n, g), f"lattice g={g}")
-        sets = b.sets(shifts)
+        sets = bases.lattice_base(n, g).sets(shifts)
         return np.array([f(sets) for f in fams.values()])
     ref = mses(g0)
     best = (0.0, g0, np.ones(len(fams)))

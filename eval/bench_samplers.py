@@ -131,11 +131,12 @@ def value_order_specs(spp: int, folder) -> dict:
         raise SystemExit(f"--value-order: the shipped set has no shading masks for {spp} spp")
     side = masks.side
     out = {}
-    for label, order in (("vcsampler, raster masks", np.arange(side * side)),
-                         ("vcsampler, random masks", np.random.default_rng(0).permutation(side * side))):
+    for label, name, order in (("vcsampler, raster masks", "raster.npz", np.arange(side * side)),
+                               ("vcsampler, random masks", "random.npz",
+                                np.random.default_rng(0).permutation(side * side))):
         values = np.array(masks.values)
         values[1:] = order.reshape(side, side)
-        path = Path(folder) / (label.split(", ")[1].replace(" ", "_") + ".npz")
+        path = Path(folder) / name
         RotationSet(shipped.config, {spp: dataclasses.replace(masks, values=values)}).save(path)
         out[f"vcsampler:rotation_masks={path}"] = label
     return out

@@ -87,16 +87,8 @@ class Strips:
 
     def errors(self, samples) -> np.ndarray:
         """(F, P) per-pixel errors for ``samples`` (P, n, 2)."""
-        n_s = self.strips
-        i = np.minimum((samples[..., 0] * n_s).astype(np.int64), n_s - 1)
-        xr, y = samples[..., 0] * n_s - i, samples[..., 1]
-        p = self.edges.params.reshape(-1, n_s, 3)
-        exact = self.edges.integrals.reshape(-1, n_s).mean(axis=1)
-        out = np.empty((len(p), samples.shape[0]))
-        for f in range(len(p)):
-            e = p[f][i]
-            out[f] = (e[..., 0] * xr + e[..., 1] * y < e[..., 2]).mean(axis=1) - exact[f]
-        return out
+        from vcsampler.optimize.integrands import light_selection_errors
+        return light_selection_errors(samples, self.strips, self.edges)
 
 
 def _indicator(samples, fam):

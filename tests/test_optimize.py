@@ -411,15 +411,21 @@ def test_optimize_command(tmp_path, capsys):
 BASE_SETS_SCRIPT = Path(__file__).resolve().parents[1] / "eval" / "base_sets.py"
 
 
+def _base_sets_script():
+    """eval/base_sets.py as a module (it is a script, not part of the package)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("base_sets_script", BASE_SETS_SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 @pytest.mark.skipif(not BASE_SETS_SCRIPT.exists(), reason="needs the checkout's eval/ folder (not in the wheel)")
 def test_base_sets_script_light_selection():
     """eval/base_sets.py's light-selection error: with one light it is the plain edge error; with two, a
     set whose strips hold stratified halves beats one whose strips do not (the diagonal at 4 points:
     the two points of a strip a quarter apart); the shipped shading set comes first among the candidates."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("base_sets_script", BASE_SETS_SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _base_sets_script()
     rng = np.random.default_rng(5)
     e = integrands.edges(64, rng)
     sets = rng.random((32, 4, 2))
@@ -440,10 +446,7 @@ def test_generator_rule():
     """eval/base_sets.py's generator rule: at 16 spp no generator beats the max-min-distance one (g = 3) within
     the tolerance on every family (the periodic bumps veto g = 5 and 7); at 24 it picks g = 7, better on
     every family than g = 5; the periodic bumps' exact integrals match a fine midpoint rule."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("base_sets_script", BASE_SETS_SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _base_sets_script()
     fams = mod.generator_families()
     shifts = np.random.default_rng(12).random((256, 2))
     g0, g, _ = mod.generator_choice(16, fams, shifts)
@@ -454,3 +457,11 @@ def test_generator_rule():
     t = (np.arange(400) + 0.5) / 400
     grid = np.stack(np.meshgrid(t, t, indexing="ij"), axis=-1).reshape(1, -1, 2)
     assert bumps.mse(grid) < 1e-8
+
+
+def test_lattice_base_generator():
+    """lattice_base takes a generator (default the max-min-distance one) and refuses one not coprime to n."""
+    assert bases.lattice_base(16).name == "lattice g=3" and bases.lattice_base(16, 7).name == "lattice g=7"
+    assert bases.lattice_base(16, 7).check_tiling()
+    with pytest.raises(ValueError, match="coprime to n = 16"):
+        bases.lattice_base(16, 4)

@@ -56,6 +56,7 @@ Which set a dimension gets (:func:`base_sets`), by measurement (``eval/sampler_l
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -141,11 +142,15 @@ class BaseSet:
         return ((num << np.uint64(32)) // np.uint64(2 * n)).astype(np.uint32)
 
 
-def lattice_base(n: int) -> BaseSet:
-    """The Korobov rank-1 lattice of ``n`` points (``n = 1``: the origin, rotated over the whole torus)."""
+def lattice_base(n: int, g: int | None = None) -> BaseSet:
+    """The Korobov rank-1 lattice of ``n`` points with generator ``g`` (coprime to ``n``; default
+    :func:`~vcsampler.points.lattice.korobov_generator`, the largest minimum distance; ``n = 1``: the
+    origin, rotated over the whole torus)."""
     if n == 1:
         return BaseSet(np.zeros((1, 2)), None, "point")
-    g = korobov_generator(n)
+    g = korobov_generator(n) if g is None else int(g)
+    if math.gcd(g, n) != 1:
+        raise ValueError(f"lattice generator g must be coprime to n = {n} (both projections stratified), got {g}")
     k = np.arange(n)
     return BaseSet(np.stack([k / n, (k * g % n) / n], axis=1), reduced_basis(n, g), f"lattice g={g}")
 

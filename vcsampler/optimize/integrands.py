@@ -22,6 +22,9 @@ Samplers with Blue-Noise Error Distribution"), who add smooth ones.  The familie
   test of :func:`vcsampler.optimize.bases.base_sets` adds them to edges and bumps.  The masks are
   trained on neither (``eval/sampler_level.py`` scores the samplers on rectangles).
 
+:func:`light_selection_errors` scores point sets on edges seen through a light selection (the first
+coordinate picks a strip and is rescaled, as Mitsuba's emitter selection does).
+
 For the 1D dimensions (time, Russian roulette, lobe and light selection), :func:`steps_1d`
 (``1[x < t]``: the discrete choices) and :func:`waves_1d` (``exp(a x) cos(b x + c)``: smooth, not
 periodic).
@@ -41,7 +44,7 @@ import numpy as np
 from .anneal import AREA, COLUMNS, ROWS
 
 __all__ = ["Family", "edges", "axis_steps", "bumps", "rectangles", "disks", "steps_1d", "waves_1d", "error_table",
-           "halfplane_areas"]
+           "halfplane_areas", "light_selection_errors"]
 
 
 @dataclass(frozen=True)
@@ -259,6 +262,23 @@ def _bump_table(points, params, integrals, weight):
                 dy = (points[v, k, 1] - my) / sy
                 s += math.exp(-0.5 * (dx * dx + dy * dy))
             out[v, f] = weight * (s / n - integrals[f])
+    return out
+
+
+def light_selection_errors(points, lights: int, edges: Family) -> np.ndarray:
+    """``(F, V)`` errors of ``V`` point sets (``points``: ``(V, n, 2)``) on light-selection integrands
+    ``f(x, y) = g_i(S x - i, y)``, ``i = floor(S x)``, ``S = lights``: the first coordinate picks one of
+    ``S`` strips and is rescaled, as Mitsuba's emitter selection does with the first coordinate of an
+    emitter pair, and ``g_i`` is the edge ``S f + i`` of ``edges`` (``len(edges) / S`` integrands)."""
+    pts = np.asarray(points, dtype=np.float64)
+    i = np.minimum((pts[..., 0] * lights).astype(np.int64), lights - 1)
+    xr, y = pts[..., 0] * lights - i, pts[..., 1]
+    p = edges.params.reshape(-1, lights, 3)
+    exact = edges.integrals.reshape(-1, lights).mean(axis=1)
+    out = np.empty((len(p), pts.shape[0]))
+    for f in range(len(p)):
+        e = p[f][i]
+        out[f] = (e[..., 0] * xr + e[..., 1] * y < e[..., 2]).mean(axis=1) - exact[f]
     return out
 
 

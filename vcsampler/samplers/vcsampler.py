@@ -495,10 +495,10 @@ class Values:
             u = u + fixed_fraction(hero_offset_block(k, n, self.wavelengths), self.wavelengths)
         return start + _scale_down(u, n)
 
-    def value_2d(self, lanes: Lanes, dim, film: bool = True):
+    def value_2d(self, lanes: Lanes, dim, may_be_film: bool = True):
         """Fixed-point ``(x, y)``: the pattern's base point of the sample, moved by the mask values.
 
-        ``film``: whether ``dim`` can be dimension 0 (False: the film's own base set is not computed,
+        ``may_be_film``: whether ``dim`` can be dimension 0 (False: the film's own base set is not computed,
         :meth:`ScreenSampler._may_be_first`; a literal ``dim`` decides it in the kernel anyway).
 
         ``lattice``: rotation ``(u_x B1 + u_y B2) / n`` with the lattice's reduced basis ``B1, B2``, a
@@ -537,7 +537,7 @@ class Values:
         else:
             px, py = ops.gather(base, 2 * k), ops.gather(base, 2 * k + 1)
         x, y = self._moved(px, py, ux, uy, self.basis, self.box)
-        if not self.split or not film:
+        if not self.split or not may_be_film:
             return x, y
         # dimension 0 moves the film's own base set, gathered for it only (a literal dimension folds the
         # masked gather away)
@@ -646,8 +646,8 @@ class VCSampler(ScreenSampler):
         return self._tables.values.value_1d(self._lanes(), self._next_dim())
 
     def _sample_2d(self):
-        first = self._may_be_first()
-        return self._tables.values.value_2d(self._lanes(), self._next_dim(), film=first)
+        first = self._may_be_first()  # before _next_dim counts this request
+        return self._tables.values.value_2d(self._lanes(), self._next_dim(), may_be_film=first)
 
     def values_2d(self, x, y, index, dimension: int = 0, render_seed: int = 0):
         """What ``next_2d`` returns in 2D dimension ``dimension`` for sample ``index`` of film pixels
