@@ -10,17 +10,20 @@
    dimensions' model) -- plain and blurred ratios over independent.
 3. Candidates for the shading dimensions, light selection included: for every Korobov generator ``g``
    (``g`` and ``n - g`` are mirror images, so ``g <= n/2``; ``g`` and its inverse mod ``n`` are the same
-   lattice with the coordinates swapped), the Latin set of the film at 4 and 6 spp and the searched net at
-   powers of two up to 16, the MSE under random rotations on random edges, smooth bumps, axis-aligned
-   rectangles and light selection among ``S = 2, 3, 4, 8`` lights (Mitsuba's emitter selection: the
-   first coordinate picks strip ``floor(S x)`` and is rescaled, ``S x - i``; a random edge per strip) and
-   smooth bumps periodic in one coordinate (:class:`PeriodicBumps`), as the ratio shipped shading set /
-   candidate (higher is better; the shipped set first).
+   lattice with the coordinates swapped), the Latin set of the film at 4 and 6 spp and the searched net
+   and the reversed lattices (:func:`reversed_lattice`) at powers of two up to 16, the MSE under random
+   rotations on random edges, smooth bumps, axis-aligned rectangles and light selection among
+   ``S = 2, 3, 4, 8`` lights (Mitsuba's emitter selection: the first coordinate picks strip ``floor(S x)``
+   and is rescaled, ``S x - i``; a random edge per strip) and smooth bumps periodic in one coordinate
+   (:class:`PeriodicBumps`), as the ratio shipped shading set / candidate (higher is better; the shipped
+   set first).  ``--masks`` adds, per candidate, the held-out plain and blurred ratios over independent
+   of a mask optimised for it (:func:`optimised_blur`).
 4. ``--generators COUNTS``: per count, the max-min-distance generator ``g0`` against the rule's choice
    (:func:`generator_choice`) on those families and pixel-sized disks (``g0`` / choice MSE per family).
 
 Run: ``python eval/base_sets.py [--counts 3,4,5,6,7,8] [--shading 4,6,8,16,24,32]`` (n = 8 takes a minute:
-5040 permutations); ``--generators 3-64,128,256`` takes 6 minutes.
+5040 permutations); ``--only-shading --shading 4,8,16 --masks`` a minute; ``--generators 3-64,128,256``
+takes 6 minutes.
 """
 from __future__ import annotations
 
@@ -120,9 +123,33 @@ class PeriodicBumps:
         return float(((f - self.integrals[:, None]) ** 2).mean())
 
 
+def reversed_lattice(n: int, g: int):
+    """The Korobov lattice with its first coordinate's strata bit-reversed: ``(rev_m(k) / n, {k g / n})``
+    for ``n = 2^m`` and odd ``g``, moved like a lattice -- ``x`` inside its stratum ``[0, 1/n)``, ``y`` by a
+    full rotation (:class:`~vcsampler.optimize.bases.BaseSet` with basis ``((1, 0), (0, n))``).
+
+    A (0,m,2)-net for every odd ``g`` (``k`` with fixed low ``d`` bits -- one ``x`` interval of width
+    ``2^-d`` -- has ``k g mod n`` running over every ``y`` interval of width ``2^(d-m)`` once), and the
+    points in one dyadic strip of ``x`` are the same construction for ``n / 2^d`` points: light selection
+    among ``2^d`` lights sees a net in every strip, where a lattice puts them on a line.  Every sample is
+    uniform: the ``n`` points lie one per ``x`` stratum, so ``P + [0, 1/n) x [0, 1)`` tiles the torus once.
+    The error is 1-periodic in the ``y`` rotation but not in the ``x`` one (a shift by ``1/n`` gives another
+    set), unlike a lattice's over its cell."""
+    from vcsampler.optimize.bases import BaseSet
+    m = n.bit_length() - 1
+    if n != 1 << m or g % 2 == 0:
+        raise ValueError(f"reversed_lattice needs a power-of-two n and an odd g, got n={n}, g={g}")
+    k = np.arange(n)
+    rev = np.zeros_like(k)
+    for b in range(m):
+        rev |= ((k >> b) & 1) << (m - 1 - b)
+    return BaseSet(np.stack([rev / n, (k * g % n) / n], axis=1), ((1, 0), (0, n)), f"reversed g={g}")
+
+
 def shading_candidates(n: int):
     """The shipped shading set of count ``n`` first, then every other generator ``g <= n/2`` coprime to
-    ``n``, the film's Latin set and (powers of two up to 16) the searched net."""
+    ``n``, the film's Latin set and (powers of two up to 16) the searched net and the reversed lattices
+    (:func:`reversed_lattice`)."""
     import math
 
     from vcsampler.optimize import bases
@@ -136,10 +163,11 @@ def shading_candidates(n: int):
         out.append(bases.latin_base(n, bases.FILM_LATIN[n]))
     if n & (n - 1) == 0 and 2 <= n <= 16:
         out.append(bases.net_base(n))
+        out += [reversed_lattice(n, g) for g in range(1, n // 2 + 1, 2) if n >= 4]
     return out
 
 
-def shading_table(counts) -> None:
+def shading_table(counts, masks: bool = False) -> None:
     from vcsampler.optimize import integrands
     rng = np.random.default_rng(11)
     fams = {"edges": integrands.edges(512, rng), "bumps": integrands.bumps(128, rng),
@@ -148,6 +176,8 @@ def shading_table(counts) -> None:
     shifts = rng.random((256, 2))
     periodic = {f"{'xy'[a]}-periodic bumps": PeriodicBumps(128, np.random.default_rng([11, a]), a) for a in (0, 1)}
     cols = list(fams) + [f"{s} lights" for s in lights] + list(periodic)
+    if masks:
+        cols += ["mask: edges plain", "edges blurred", "bumps plain", "bumps blurred"]
     print("\n## Shading candidates under random rotations (shipped / candidate MSE; light selection among S lights)\n")
     print("| n | base set | " + " | ".join(cols) + " |")
     print("|---|---|" + "---|" * len(cols))
@@ -159,7 +189,10 @@ def shading_table(counts) -> None:
             mse += [strip_mse(sets, s, e) for s, e in lights.items()]
             mse += [p.mse(sets) for p in periodic.values()]
             ref = ref or mse
-            print(f"| {n} | {base.name} | " + " | ".join(f"{r / m:.2f}" for r, m in zip(ref, mse)) + " |", flush=True)
+            cells = [f"{r / m:.2f}" for r, m in zip(ref, mse)]
+            if masks:  # independent / set, not shipped / set
+                cells += [f"{v:.2f}" for pair in optimised_blur(base, n) for v in pair]
+            print(f"| {n} | {base.name} | " + " | ".join(cells) + " |", flush=True)
 
 
 #: largest loss on any one family that :func:`generator_choice` accepts for a generator with a larger gain
@@ -228,6 +261,8 @@ def main(argv=None) -> int:
     ap.add_argument("--counts", default="3,4,5,6,7,8", help="counts of sections 1 (all permutations: n <= 8)")
     ap.add_argument("--shading", default="4,6,8,16,24,32", help="counts of section 3 ('' skips it)")
     ap.add_argument("--only-shading", action="store_true", help="print section 3 only")
+    ap.add_argument("--masks", action="store_true",
+                    help="section 3: also optimise a mask per candidate and score it on held-out integrands")
     ap.add_argument("--generators", default=None,
                     help="print section 4 only, for these counts (comma-separated; ranges a-b)")
     args = ap.parse_args(argv)
@@ -237,7 +272,7 @@ def main(argv=None) -> int:
         return 0
     shading = [int(x) for x in args.shading.split(",") if x]
     if args.only_shading:
-        shading_table(shading)
+        shading_table(shading, args.masks)
         return 0
     from vcsampler.optimize import bases, integrands
     rng = np.random.default_rng(7)
@@ -258,7 +293,7 @@ def main(argv=None) -> int:
             (ep, eb), (bp, bb) = optimised_blur(base, n)
             print(f"| {n} | {base.name} | {ep:.2f} | {eb:.2f} | {bp:.2f} | {bb:.2f} |", flush=True)
     if shading:
-        shading_table(shading)
+        shading_table(shading, args.masks)
     return 0
 
 

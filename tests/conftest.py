@@ -9,6 +9,8 @@ Fixtures
 ``error_chain``  ``error_chain(exc)``: the messages of an exception and its causes
 ``position_scene``  ``position_scene(mi, w, h, spp, ...)``: a scene whose AOV image is each pixel's
                  mean sample position (see :func:`_position_scene`)
+``eval_script``  ``eval_script(name)``: the checkout's ``eval/<name>.py`` as a module, or the test
+                 skipped where there is none (an installed wheel has no ``eval/``)
 
 Tests marked ``slow`` run the evaluation harness, the paper reproduction or the sampler battery end
 to end; ``pytest -m "not slow"`` leaves them out.
@@ -96,3 +98,19 @@ def _position_scene(mi, w, h, spp, sampler="vcsampler", spp_pass=None, crop=None
 @pytest.fixture(scope="session")
 def position_scene():
     return _position_scene
+
+
+def _eval_script(name: str):
+    import importlib.util
+    path = ROOT / "eval" / f"{name}.py"
+    if not path.exists():
+        pytest.skip(f"needs the checkout's eval/{name}.py (not in the wheel)")
+    spec = importlib.util.spec_from_file_location(f"eval_{name}", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="session")
+def eval_script():
+    return _eval_script

@@ -1,6 +1,5 @@
 """The rotation-mask optimiser: integrands, the energy and its swap updates, masks, files, uniformity."""
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -408,24 +407,11 @@ def test_optimize_command(tmp_path, capsys):
         assert not (tmp_path / "bad.npz").exists()
 
 
-BASE_SETS_SCRIPT = Path(__file__).resolve().parents[1] / "eval" / "base_sets.py"
-
-
-def _base_sets_script():
-    """eval/base_sets.py as a module (it is a script, not part of the package)."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("base_sets_script", BASE_SETS_SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-@pytest.mark.skipif(not BASE_SETS_SCRIPT.exists(), reason="needs the checkout's eval/ folder (not in the wheel)")
-def test_base_sets_script_light_selection():
+def test_base_sets_script_light_selection(eval_script):
     """eval/base_sets.py's light-selection error: with one light it is the plain edge error; with two, a
     set whose strips hold stratified halves beats one whose strips do not (the diagonal at 4 points:
     the two points of a strip a quarter apart); the shipped shading set comes first among the candidates."""
-    mod = _base_sets_script()
+    mod = eval_script("base_sets")
     rng = np.random.default_rng(5)
     e = integrands.edges(64, rng)
     sets = rng.random((32, 4, 2))
@@ -441,12 +427,11 @@ def test_base_sets_script_light_selection():
     assert len({c.name for c in cands}) == len(cands)
 
 
-@pytest.mark.skipif(not BASE_SETS_SCRIPT.exists(), reason="needs the checkout's eval/ folder (not in the wheel)")
-def test_generator_rule():
+def test_generator_rule(eval_script):
     """eval/base_sets.py's generator rule: at 16 spp no generator beats the max-min-distance one (g = 3) within
     the tolerance on every family (the periodic bumps veto g = 5 and 7); at 24 it picks g = 7, better on
     every family than g = 5; the periodic bumps' exact integrals match a fine midpoint rule."""
-    mod = _base_sets_script()
+    mod = eval_script("base_sets")
     fams = mod.generator_families()
     shifts = np.random.default_rng(12).random((256, 2))
     g0, g, _ = mod.generator_choice(16, fams, shifts)
@@ -457,6 +442,33 @@ def test_generator_rule():
     t = (np.arange(400) + 0.5) / 400
     grid = np.stack(np.meshgrid(t, t, indexing="ij"), axis=-1).reshape(1, -1, 2)
     assert bumps.mse(grid) < 1e-8
+
+
+def test_reversed_lattice(eval_script):
+    """eval/base_sets.py's reversed lattice: a (0,m,2)-net whose x-strata stay put under its rotations (so every
+    sample is uniform: one point per stratum, y rotated fully), whose half strip is the same construction
+    for n/2 points, and which beats the shipped lattice on light selection among two lights at 16 spp."""
+    mod = eval_script("base_sets")
+    n, g = 16, 7
+    b = mod.reversed_lattice(n, g)
+    q = np.rint(b.points * n).astype(int)
+    assert sorted(q[:, 0]) == list(range(n)) and sorted(q[:, 1]) == list(range(n))
+    for d in range(5):  # every elementary interval 2^-d x 2^(d-4) holds one point
+        cells = (q[:, 0] >> (4 - d)) * (1 << (4 - d)) + (q[:, 1] >> d)
+        assert len(set(cells.tolist())) == n
+    u = np.random.default_rng(2).random((512, 2))
+    moved = b.sets(u)
+    assert np.array_equal(np.floor(moved[..., 0] * n).astype(int), np.broadcast_to(q[:, 0], (512, n)))
+    dy = (moved[..., 1] - b.points[None, :, 1] - u[:, None, 1] + 0.5) % 1.0 - 0.5  # y: rotated by u2 mod 1
+    assert np.abs(dy).max() < 1e-9
+    half = b.points[b.points[:, 0] < 0.5] * (2, 1)
+    sub = mod.reversed_lattice(n // 2, g % (n // 2)).points
+    assert sorted(map(tuple, half.round(9))) == sorted(map(tuple, sub.round(9)))
+    with pytest.raises(ValueError, match="power-of-two n and an odd g"):
+        mod.reversed_lattice(12, 5)
+    rng = np.random.default_rng(5)
+    two, shifts = integrands.edges(2 * 256, rng), rng.random((256, 2))
+    assert mod.strip_mse(b.sets(shifts), 2, two) < 0.8 * mod.strip_mse(bases.lattice_base(n).sets(shifts), 2, two)
 
 
 def test_lattice_base_generator():

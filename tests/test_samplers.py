@@ -5,8 +5,6 @@ Films are small (8x8 .. 64x64) and sample counts low, so that the whole file tak
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -610,17 +608,10 @@ def test_clone_is_independent_of_set_sample_count(mi):
     assert dr.all(s.next_2d().x == t.next_2d().x)
 
 
-SWAP_SCRIPT = Path(__file__).resolve().parents[1] / "eval" / "swap_dimensions.py"
-
-
-@pytest.mark.skipif(not SWAP_SCRIPT.exists(), reason="needs the checkout's eval/ folder (not in the wheel)")
-def test_swap_sampler_serves_each_request_from_the_chosen_sampler(mi):
+def test_swap_sampler_serves_each_request_from_the_chosen_sampler(mi, eval_script):
     """eval/swap_dimensions.py's diagnostic sampler, bit for bit: nothing swapped draws vcsampler's
     values, every request swapped zsobol's, one request swapped changes that request only."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("swap_dimensions", SWAP_SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = eval_script("swap_dimensions")
     assert mod.parse_set("0,3-5") == (0, 3, 4, 5)
     with pytest.raises(ValueError, match="--swap"):
         mod.parse_set("1-")
