@@ -136,14 +136,12 @@ def reversed_lattice(n: int, g: int):
     The error is 1-periodic in the ``y`` rotation but not in the ``x`` one (a shift by ``1/n`` gives another
     set), unlike a lattice's over its cell."""
     from vcsampler.optimize.bases import BaseSet
-    m = n.bit_length() - 1
-    if n != 1 << m or g % 2 == 0:
+    from vcsampler.points.sobol import reverse_bits32
+    if n & (n - 1) or g % 2 == 0:
         raise ValueError(f"reversed_lattice needs a power-of-two n and an odd g, got n={n}, g={g}")
     k = np.arange(n)
-    rev = np.zeros_like(k)
-    for b in range(m):
-        rev |= ((k >> b) & 1) << (m - 1 - b)
-    return BaseSet(np.stack([rev / n, (k * g % n) / n], axis=1), ((1, 0), (0, n)), f"reversed g={g}")
+    rev = reverse_bits32(k.astype(np.uint32)) / 2.0 ** 32  # rev_m(k) / n
+    return BaseSet(np.stack([rev, (k * g % n) / n], axis=1), ((1, 0), (0, n)), f"reversed g={g}")
 
 
 def shading_candidates(n: int):
@@ -163,7 +161,8 @@ def shading_candidates(n: int):
         out.append(bases.latin_base(n, bases.FILM_LATIN[n]))
     if n & (n - 1) == 0 and 2 <= n <= 16:
         out.append(bases.net_base(n))
-        out += [reversed_lattice(n, g) for g in range(1, n // 2 + 1, 2) if n >= 4]
+    if n & (n - 1) == 0 and 4 <= n <= 16:  # at 2 the reversed lattice is the lattice
+        out += [reversed_lattice(n, g) for g in range(1, n // 2 + 1, 2)]
     return out
 
 
