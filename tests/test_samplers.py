@@ -595,6 +595,30 @@ def test_integrators(mi, vs, integrator):
         assert abs(img.mean() / ref.mean() - 1) < 0.02
 
 
+@pytest.mark.parametrize("name", SAMPLERS)
+def test_clone_replays_through_a_symbolic_loop(mi, vs, jit_variant, name):
+    """What prb's adjoint pass relies on (``ADIntegrator.render_backward``: the primal pass on
+    ``sampler.clone()``, then the adjoint pass on ``sampler``): a path traced with the clone inside
+    Mitsuba's symbolic loop leaves the original where it was, so the original traces the same path.
+    (Sharing the Dr.Jit array objects, the loop wrote its state into the original's counters.)"""
+    import drjit as dr
+    d = mi.cornell_box()
+    d["integrator"] = {"type": "prb", "max_depth": 3}
+    d["sensor"]["film"].update(width=8, height=8)
+    d["sensor"]["sampler"] = {"type": name, "sample_count": 4}
+    scene = vs.load_dict(d)
+    integrator, sensor = scene.integrator(), scene.sensors()[0]
+    with dr.suspend_grad():
+        sampler, _ = integrator.prepare(sensor, 5, 4, [])
+        ray, _, _ = integrator.sample_rays(scene, sensor, sampler)
+        kw = dict(mode=dr.ADMode.Primal, scene=scene, ray=ray, depth=mi.UInt32(0), δL=None, δaovs=None,
+                  state_in=None, active=mi.Bool(True))
+        first = integrator.sample(sampler=sampler.clone(), **kw)[0]
+        second = integrator.sample(sampler=sampler, **kw)[0]
+        dr.eval(first, second)
+    assert np.array_equal(_np(first), _np(second)) and _np(first).max() > 0
+
+
 def test_clone_is_independent_of_set_sample_count(mi):
     import drjit as dr
     s = _sampler(mi, "vcsampler", 4, 2, 2, mask_size=64)

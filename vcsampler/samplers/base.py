@@ -494,14 +494,19 @@ class ScreenSampler:
     # ---- copies -----------------------------------------------------------------------------------
     def _copy(self):
         # A fresh Properties (Mitsuba may have moved the one the plugin was built from), then
-        # this sampler's attributes: Dr.Jit arrays and tables are never changed in place.
+        # this sampler's attributes.  Every Dr.Jit array gets an object of its own (sharing the JIT
+        # variable): a symbolic loop or call writes its state back *into* the array objects it
+        # traversed, so a loop run on the copy would otherwise move the original's counters -- and
+        # prb's adjoint pass, which replays the primal pass's samples on the original, would not.
+        # The constant tables are never changed in place and stay shared.
         mi = self.mi
         other = type(self).__new__(type(self))
         p = mi.Properties()
         p["sample_count"] = self._spp
         p["seed"] = self._base_seed
         mi.Sampler.__init__(other, p)
-        other.__dict__.update(self.__dict__)
+        dr = self.dr
+        other.__dict__.update({k: type(v)(v) if dr.is_array_v(v) else v for k, v in self.__dict__.items()})
         other._tables = Tables()  # its own holder: set_sample_count on one must not change the other
         other._tables.__dict__.update(self._tables.__dict__)
         other._scalar_tables = dict(self._scalar_tables)  # its own cache (the values are the same)
