@@ -561,6 +561,20 @@ def test_mask_file_and_set_sample_count(mi, vs, tmp_path):
     assert all(len(np.unique(np.floor(r * 9))) >= 8 for r in v)
 
 
+def test_refused_sample_count_leaves_the_sampler_as_it_was(mi):
+    """A count the pattern refuses (a net needs a power of two) raises and changes nothing: the sampler
+    keeps its count and draws what it drew before."""
+    import drjit as dr
+    s = _sampler(mi, "vcsampler", 4, 2, 2, pattern="net", mask_size=64)
+    s.seed(0, 16)
+    before = _np(s.next_2d().x)
+    with pytest.raises(ValueError, match="power-of-two"):
+        s.set_sample_count(3)
+    assert s.sample_count() == 4
+    s.seed(0, 16)
+    assert dr.all(mi.Float(before) == s.next_2d().x)
+
+
 def test_render_command(mi, tmp_path, capsys):
     from vcsampler.cli import main
     scene = tmp_path / "s.xml"

@@ -308,12 +308,16 @@ class ScreenSampler:
     # ---- Mitsuba interface ------------------------------------------------------------------------
     def set_sample_count(self, spp):
         spp = check_sample_count(spp)
-        self.mi.Sampler.set_sample_count(self, spp)
         if spp != self._spp:
-            self._spp = spp
-            self._on_sample_count()
+            old, self._spp = self._spp, spp
+            try:
+                self._on_sample_count()
+            except Exception:  # a refused count (say a net's non-power of two) leaves the sampler as it was
+                self._spp = old
+                raise
             self._scalar_group = None
             self._seeded = False
+        self.mi.Sampler.set_sample_count(self, spp)
 
     def sample_count(self):
         return self._spp
