@@ -9,6 +9,8 @@ Fixtures
 ``error_chain``  ``error_chain(exc)``: the messages of an exception and its causes
 ``position_scene``  ``position_scene(mi, w, h, spp, ...)``: a scene whose AOV image is each pixel's
                  mean sample position (see :func:`_position_scene`)
+``position_xml``  ``position_xml(w, h, spp, sensors=1, block_size=None)``: the same as scene XML, with
+                 ``sensors`` sensors of growing film size
 ``eval_script``  ``eval_script(name)``: the checkout's ``eval/<name>.py`` as a module, or the test
                  skipped where there is none (an installed wheel has no ``eval/``)
 
@@ -93,6 +95,25 @@ def _position_scene(mi, w, h, spp, sampler="vcsampler", spp_pass=None, crop=None
                        "film": film, "sampler": {"type": sampler, "sample_count": spp, "seed": seed,
                                                  **({"mask_size": 64} if sampler == "vcsampler" else {})}},
             "plane": {"type": "rectangle", "to_world": T().scale([10, 10, 1])}}
+
+
+def _position_xml(w, h, spp, sensors=1, block_size=None):
+    """:func:`_position_scene` as scene XML (orthographic sensors of ``w x h``, ``2w x 2h``, ... pixels,
+    each with its own, identical ``vcsampler`` declaration; the integrator's ``block_size`` if given)."""
+    bs = f'<integer name="block_size" value="{block_size}"/>' if block_size else ""
+    sensor = ('<sensor type="orthographic"><transform name="to_world"><lookat origin="0,0,1" target="0,0,0" '
+              'up="0,1,0"/></transform><film type="hdrfilm"><integer name="width" value="{w}"/><integer '
+              'name="height" value="{h}"/><string name="pixel_format" value="rgb"/><rfilter type="box"/></film>'
+              f'<sampler type="vcsampler"><integer name="sample_count" value="{spp}"/><integer name="mask_size" '
+              'value="64"/></sampler></sensor>')
+    return (f'<scene version="3.0.0"><integrator type="aov"><string name="aovs" value="pp:position"/>{bs}'
+            f'</integrator>{"".join(sensor.format(w=w << k, h=h << k) for k in range(sensors))}<shape '
+            'type="rectangle"><transform name="to_world"><scale x="10" y="10" z="1"/></transform></shape></scene>')
+
+
+@pytest.fixture(scope="session")
+def position_xml():
+    return _position_xml
 
 
 @pytest.fixture(scope="session")

@@ -179,6 +179,35 @@ def test_render_options_and_same_bits_in_every_process(mi, tmp_path, capsys):
     assert img.shape[:2] == (12, 16) and np.isfinite(img).all() and img.mean() > 0
 
 
+def test_render_switches_the_sampler_of_any_scene_mitsuba_reads(mi, tmp_path, capsys):
+    """--sampler goes through Mitsuba's own parser: comments with '--' (which strict XML refuses), a
+    sensor from an <include>, a sampler shared by <ref>; the scene's sample_count and seed are kept."""
+    sensor = ('<sensor type="perspective"><transform name="to_world"><lookat origin="0,0,4" target="0,0,0" '
+              'up="0,1,0"/></transform><film type="hdrfilm"><integer name="width" value="16"/>'
+              '<integer name="height" value="12"/></film><ref id="shared"/></sensor>')
+    (tmp_path / "sensor.xml").write_text(f'<scene version="3.0.0">{sensor}</scene>')
+    (tmp_path / "s.xml").write_text(
+        '<scene version="3.0.0"><!-- a comment -- with dashes --><integrator type="path"/>'
+        '<sampler type="independent" id="shared"><integer name="sample_count" value="3"/>'
+        '<integer name="seed" value="5"/></sampler>'
+        '<include filename="sensor.xml"/><shape type="sphere"/><emitter type="constant"/></scene>')
+    assert main(["render", str(tmp_path / "s.xml"), "--sampler", "vcsampler:mask_size=64", "-o",
+                 str(tmp_path / "o.exr")]) == 0
+    assert "sampler vcsampler, 3 spp" in capsys.readouterr().out
+    img = np.array(mi.Bitmap(str(tmp_path / "o.exr")))
+    assert img.shape[:2] == (12, 16) and np.isfinite(img).all() and img.mean() > 0
+
+
+def test_render_one_thread_writes_openexr(tmp_path):
+    """-j 1 with an .exr output finishes (Mitsuba's OpenEXR writer hangs with one Dr.Jit thread: the
+    command restores the thread count before writing)."""
+    scene = _scene(tmp_path, sampler="vcsampler", spp=2)
+    out = tmp_path / "o.exr"
+    cmd = [sys.executable, "-m", "vcsampler", "render", str(scene), "-j", "1", "-o", str(out)]
+    subprocess.run(cmd, check=True, capture_output=True, timeout=120)
+    assert out.stat().st_size > 0
+
+
 def test_eval_and_check_refuse_unknown_patterns_before_any_work(mi, tmp_path, capsys):
     out = tmp_path / "ev"
     assert main(["eval", "-o", str(out), "--samplers", "vcsampler:pattern=halton", "--quick"]) == 2

@@ -237,6 +237,29 @@ def test_film_changed_after_binding_rebinds_itself(mi, vs, position_scene, name)
     assert got.shape == (5, 7, 3) and np.array_equal(got, want)
 
 
+def test_sensors_with_identical_sampler_declarations(mi, vs, position_scene, position_xml, tmp_path):
+    """Mitsuba's loader merges identical <sampler> declarations of two sensors into one object; load_file
+    and load_dict then load without that merging, so each sensor's sampler is bound to its own film and
+    renders what that sensor alone renders.  One sampler shared on purpose (a <ref>) is refused by bind."""
+    def two(w, h):
+        d = position_scene(mi, w, h, 4)
+        other = position_scene(mi, 2 * w, 2 * h, 4)["sensor"]
+        return {**d, "sensor_b": other}
+    alone = np.array(mi.render(vs.load_dict(position_scene(mi, 8, 8, 4)), seed=1))
+    scene = vs.load_dict(two(8, 8))
+    a, b = scene.sensors()
+    assert a.sampler() is not b.sampler() and a.sampler().film_grid.width == 8
+    assert np.array_equal(np.array(mi.render(scene, sensor=0, seed=1)), alone)
+    (tmp_path / "two.xml").write_text(position_xml(8, 8, 4, sensors=2))
+    (tmp_path / "one.xml").write_text(position_xml(8, 8, 4))
+    assert np.array_equal(np.array(mi.render(vs.load_file(tmp_path / "two.xml"), sensor=0, seed=1)),
+                          np.array(mi.render(vs.load_file(tmp_path / "one.xml"), sensor=0, seed=1)))
+    merged = mi.load_dict(two(8, 8))  # Mitsuba's own loader: one object for both sensors
+    if merged.sensors()[0].sampler() is merged.sensors()[1].sampler():
+        with pytest.raises(vs.SharedSamplerError, match="sampler serves sensors whose films differ"):
+            vs.bind(merged)
+
+
 def test_hand_set_film_size_must_match_the_film(mi, vs, position_scene):
     d = position_scene(mi, 32, 32, 4)
     d["sensor"]["sampler"].update(film_width=64, film_height=16)

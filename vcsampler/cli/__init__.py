@@ -82,11 +82,15 @@ def check_jobs(jobs, name: str = "--jobs"):
     return jobs
 
 
-def set_threads(jobs) -> None:
-    """Use ``jobs`` threads for Mitsuba and Dr.Jit (``None``: their default, one per core)."""
+def set_threads(jobs) -> int:
+    """Use ``jobs`` threads for Mitsuba and Dr.Jit (``None``: their default, one per core); returns the
+    previous count, to restore it with."""
+    import drjit as dr
+    old = int(dr.thread_count())
     if jobs is not None:
-        import drjit as dr
+        dr.sync_thread()
         dr.set_thread_count(int(jobs))
+    return old
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser]]:

@@ -42,47 +42,53 @@ def add_arguments(parser) -> None:
     add_jobs(parser, "render threads (default: one per core)")
 
 
-def _property(key: str, value):
-    """The XML element of a sampler property: ``<integer>``, ``<float>``, ``<boolean>`` or ``<string>``."""
-    import xml.etree.ElementTree as ET
-    if isinstance(value, bool):
-        tag, text = "boolean", "true" if value else "false"
-    elif isinstance(value, int):
-        tag, text = "integer", str(value)
-    elif isinstance(value, float):
-        tag, text = "float", repr(value)
-    else:
-        tag, text = "string", str(value)
-    return ET.Element(tag, {"name": key, "value": text})
+def _sampler_child(state, sensor):
+    """``(key, index)`` of the sampler among the children of the sensor node, or ``None``."""
+    import mitsuba as mi
+    props = sensor.props
+    for key in props.keys():
+        kind = props.type(key)
+        if kind == mi.Properties.Type.ResolvedReference:
+            index = props.get(key).index()
+        elif kind == mi.Properties.Type.Reference:
+            index = state.id_to_index.get(props.get(key).id())
+        else:
+            continue
+        if index is not None and state.nodes[index].type == mi.ObjectType.Sampler:
+            return key, index
+    return None
 
 
-def switch_sampler(xml_text: str, sampler) -> str:
-    """The scene XML with the first sensor's sampler replaced by ``sampler`` (a spec, see
-    :mod:`vcsampler.samplers.spec`), keeping the old one's ``sample_count`` and ``seed``."""
-    import xml.etree.ElementTree as ET
+def switch_sampler(state, sampler) -> None:
+    """Give the first sensor of a parsed scene (``mi.parser.ParserState``) the sampler ``sampler`` (a spec,
+    see :mod:`vcsampler.samplers.spec`), keeping the old one's ``sample_count`` and ``seed``.
+
+    A new node: a sampler the sensor shares with others (``<ref>``) stays theirs.  Mitsuba's own parser
+    read the file, so includes, comments and ``$`` parameters are what ``mi.load_file`` sees.
+    """
+    import mitsuba as mi
 
     from ..samplers.spec import parse_sampler
     name, opts = parse_sampler(sampler)
-    try:
-        root = ET.fromstring(xml_text)
-    except ET.ParseError as exc:
-        raise ValueError(f"the scene is not valid XML ({exc})") from None
-    sensor = root.find("sensor")
+    sensor = next((n for n in state.nodes if n.type == mi.ObjectType.Sensor), None)
     if sensor is None:
         raise ValueError("--sampler: the scene has no <sensor> whose sampler could be replaced")
-    old = sensor.find("sampler")
-    new = ET.Element("sampler", {"type": name})
-    if old is not None:
-        for child in old:
-            if child.get("name") in SAMPLER_KEEP:
-                new.append(child)
-        sensor.insert(list(sensor).index(old), new)
-        sensor.remove(old)
-    else:
-        sensor.append(new)
-    for key, value in opts.items():
-        new.append(_property(key, value))
-    return ET.tostring(root, encoding="unicode")
+    props = mi.Properties(name)
+    found = _sampler_child(state, sensor)
+    if found is not None:
+        key, index = found
+        old = state.nodes[index].props
+        for kept in SAMPLER_KEEP:
+            if kept in old:
+                props[kept] = old[kept]
+        del sensor.props[key]
+    for k, v in opts.items():
+        props[k] = v
+    node = mi.parser.SceneNode()
+    node.type, node.props = mi.ObjectType.Sampler, props
+    node.file_index, node.offset = sensor.file_index, sensor.offset  # where errors about it point
+    state.nodes.append(node)
+    sensor.props["sampler"] = mi.Properties.ResolvedReference(len(state.nodes) - 1)
 
 
 def _check_args(args) -> tuple[Path, Path]:
@@ -116,11 +122,23 @@ def load_scene(scene_path: Path, sampler=None):
     samplers.register()
     try:
         if sampler:
-            resolver = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
-            resolver.prepend(str(scene_path.resolve().parent))
-            scene = mi.load_string(switch_sampler(scene_path.read_text(), sampler), parallel=False)
+            config = mi.parser.ParserConfig(mi.variant())
+            config.parallel = False
+            state = mi.parser.parse_file(config, str(scene_path))
+            switch_sampler(state, sampler)
+            mi.parser.transform_all(config, state)
+            resolver = mi.file_resolver()
+            scoped = mi.FileResolver(resolver)  # the scene's folder first, as mi.load_file has it
+            scoped.prepend(str(scene_path.resolve().parent))
+            mi.set_file_resolver(scoped)
+            try:
+                scene = mi.parser.instantiate(config, state)
+            finally:
+                mi.set_file_resolver(resolver)
+            block_size = samplers.parsed_block_size(state)
         else:
             scene = mi.load_file(str(scene_path), parallel=False)
+            block_size = samplers.file_block_size(scene_path)
     except RuntimeError as exc:  # Mitsuba's parser errors: unknown plugin, bad property, ...
         raise ValueError(f"cannot load {str(scene_path)!r}: {samplers.mitsuba_error(exc)}") from None
     if not isinstance(scene, mi.Scene):
@@ -129,7 +147,7 @@ def load_scene(scene_path: Path, sampler=None):
         raise ValueError(f"{str(scene_path)!r} has no <integrator>: add one, e.g. <integrator type=\"path\"/>")
     if not scene.sensors():
         raise ValueError(f"{str(scene_path)!r} has no <sensor>")
-    return samplers.bind(scene)
+    return samplers.bind(scene, block_size)
 
 
 def _check_spp(scene, spp: int) -> None:
@@ -151,13 +169,14 @@ def run(args) -> int:
     from ..samplers import mitsuba_error
     from ..variants import variant
     variant(args.variant)
-    set_threads(args.jobs)
+    threads = set_threads(args.jobs)
     scene = load_scene(scene_path, args.sampler)
     _check_spp(scene, args.spp)
     try:
         img = mi.render(scene, spp=args.spp, seed=args.seed)
     except (RuntimeError, ValueError) as exc:  # e.g. a sampler that cannot serve this film or count
         raise ValueError(f"cannot render {str(scene_path)!r}: {mitsuba_error(exc)}") from None
+    set_threads(threads)  # Mitsuba's OpenEXR writer hangs when Dr.Jit has a single thread (-j 1)
     bitmap = mi.Bitmap(img)
     if out.suffix.lower() not in LINEAR_SUFFIXES:  # 8-bit formats: sRGB
         bitmap = bitmap.convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.UInt8, srgb_gamma=True)

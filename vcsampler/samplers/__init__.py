@@ -23,8 +23,8 @@ from ..variants import variant
 from .base import variant_class
 from .binding import FilmGrid, UnboundSamplerError, film_grid
 
-__all__ = ["BUILTIN", "PLUGINS", "FilmGrid", "UnboundSamplerError", "bind", "film_grid", "load_dict", "load_file",
-           "plugin_class", "register"]
+__all__ = ["BUILTIN", "PLUGINS", "FilmGrid", "SharedSamplerError", "UnboundSamplerError", "bind", "film_grid",
+           "load_dict", "load_file", "plugin_class", "register"]
 
 #: Mitsuba's own samplers (the baselines of the evaluation and of the test battery)
 BUILTIN = ("independent", "stratified", "multijitter", "orthogonal", "ldsampler")
@@ -111,11 +111,18 @@ def is_screen_sampler(sampler) -> bool:
     return hasattr(sampler, "bind_film") and hasattr(sampler, "film_grid")
 
 
+class SharedSamplerError(ValueError):
+    """One screen-space sampler object serves sensors whose films differ: it can be bound to one only."""
+
+
 def bind(scene_or_sensor, block_size: int | None = None):
     """Bind the screen-space samplers of a scene's sensors (or of one sensor) to their films.
 
-    ``block_size``: the integrator's ``block_size`` if the scene sets one (scalar variants only).
-    Returns the argument.
+    ``block_size``: the integrator's ``block_size`` if the scene sets one (scalar variants only; rounded up
+    to a power of two, as Mitsuba does).  Returns the argument.  Raises :class:`SharedSamplerError` when one
+    sampler object serves sensors whose films differ (Mitsuba's loader merges identical ``<sampler>``
+    declarations into one object; :func:`load_file` / :func:`load_dict` then load the scene again without
+    that merging).
     """
     import mitsuba as mi
     if isinstance(scene_or_sensor, mi.Scene):
@@ -124,6 +131,17 @@ def bind(scene_or_sensor, block_size: int | None = None):
         sensors = [scene_or_sensor]
     else:
         raise ValueError(f"bind: expected a mitsuba Scene or Sensor, got {type(scene_or_sensor).__name__}")
+    grids = {}
+    for sensor in sensors:
+        sampler = sensor.sampler()
+        if is_screen_sampler(sampler):
+            grid = film_grid(sensor.film())
+            if grids.setdefault(id(sampler), grid) != grid:
+                raise SharedSamplerError(
+                    f"bind: one {sampler.PLUGIN} sampler serves sensors whose films differ ({grid.width}x"
+                    f"{grid.height} and {grids[id(sampler)].width}x{grids[id(sampler)].height} pixels); give "
+                    f"each sensor a sampler of its own (not one <ref>), or load with optimize=False so that "
+                    f"Mitsuba does not merge identical <sampler> declarations")
     for sensor in sensors:
         sampler = sensor.sampler()
         if is_screen_sampler(sampler):
@@ -131,13 +149,54 @@ def bind(scene_or_sensor, block_size: int | None = None):
     return scene_or_sensor
 
 
-def load_file(path, **params):
-    """``mi.load_file(path, **params)`` with the plugins registered for the active variant and the samplers
-    bound to their films (``params``: Mitsuba's, e.g. ``parallel=False``)."""
+#: keywords of ``mi.load_file`` / ``mi.load_dict`` that are not scene parameters
+_LOADER_OPTIONS = ("update_scene", "parallel", "optimize")
+
+
+def _load(load, source, kwargs, block_size):
+    """``load(source, **kwargs)`` bound to the films; loaded again with ``optimize=False`` when Mitsuba's
+    merging of identical objects gave sensors with different films one sampler (unless the caller chose
+    ``optimize``)."""
     import mitsuba as mi
     register()
-    scene = mi.load_file(str(path), **params)
-    return bind(scene)
+    obj = load(source, **kwargs)
+    if not isinstance(obj, (mi.Scene, mi.Sensor)):
+        return obj
+    try:
+        return bind(obj, block_size if isinstance(obj, mi.Scene) else None)
+    except SharedSamplerError:
+        if "optimize" in kwargs:
+            raise
+        return bind(load(source, **kwargs, optimize=False), block_size if isinstance(obj, mi.Scene) else None)
+
+
+def parsed_block_size(state):
+    """The ``block_size`` an integrator of a parsed scene (``mi.parser.ParserState``) sets, or None."""
+    import mitsuba as mi
+    for node in state.nodes:
+        if node.type == mi.ObjectType.Integrator and "block_size" in node.props:
+            return int(node.props["block_size"])
+    return None
+
+
+def file_block_size(path, **params):
+    """The ``block_size`` an integrator of the scene file sets (its ``$`` parameters ``params``), or None.
+    Read only in scalar variants, the only ones whose samplers need it (:func:`decode_scalar_seed`)."""
+    import drjit as dr
+    import mitsuba as mi
+    if dr.is_jit_v(mi.Float):
+        return None
+    params = {k: v for k, v in params.items() if k not in _LOADER_OPTIONS}
+    return parsed_block_size(mi.parser.parse_file(mi.parser.ParserConfig(mi.variant()), str(path), **params))
+
+
+def load_file(path, **params):
+    """``mi.load_file(path, **params)`` with the plugins registered for the active variant and the samplers
+    bound to their films (``params``: Mitsuba's, e.g. ``parallel=False``; in scalar variants the integrator's
+    ``block_size`` is read from the file)."""
+    import mitsuba as mi
+    register()
+    return _load(mi.load_file, str(path), params, file_block_size(path, **params))
 
 
 def _find_block_size(d):
@@ -156,8 +215,4 @@ def load_dict(d, **kwargs):
     """``mi.load_dict(d)`` with the plugins registered for the active variant; a scene or sensor gets its
     samplers bound to their films."""
     import mitsuba as mi
-    register()
-    obj = mi.load_dict(d, **kwargs)
-    if isinstance(obj, (mi.Scene, mi.Sensor)):
-        bind(obj, _find_block_size(d) if isinstance(obj, mi.Scene) else None)
-    return obj
+    return _load(mi.load_dict, d, kwargs, _find_block_size(d))

@@ -44,7 +44,15 @@ import numpy as np
 
 from ..points.sobol import reverse_bits32
 from . import hashing
-from .binding import FilmGrid, UnboundSamplerError, auto_block_size, decode_scalar_seed, film_grid, lane_layout
+from .binding import (
+    FilmGrid,
+    UnboundSamplerError,
+    auto_block_size,
+    decode_scalar_seed,
+    film_grid,
+    lane_layout,
+    rounded_block_size,
+)
 
 #: a wavefront of one lane is Mitsuba resetting the sampler (``mi.render`` calls ``seed(0, 1)`` after
 #: rendering); it is served as pixel (0, 0) of the grid
@@ -248,7 +256,7 @@ class ScreenSampler:
         self._base_seed = params.seed
         self._grid = params.grid
         self._props_grid = params.grid  # film_width / film_height / film_offset_* as given, or None
-        self._block_size = params.block_size
+        self._block_size = rounded_block_size(params.block_size) if params.block_size else 0
 
     def _seed_pixels(self, lx, ly):
         """Per-lane state from grid pixel coordinates ``lx, ly`` (UInt32 / uint32 arrays)."""
@@ -288,7 +296,7 @@ class ScreenSampler:
         self._tables.film = film
         self._grid = grid
         if block_size is not None:
-            self._block_size = int(block_size)
+            self._block_size = rounded_block_size(block_size)
         self._seeded = False
         self._scalar_group = None
 

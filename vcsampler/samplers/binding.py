@@ -95,6 +95,15 @@ def lane_layout(grid: FilmGrid, wavefront_size: int, sample_count: int) -> int:
 
 # ---- scalar variants ------------------------------------------------------------------------------
 
+def rounded_block_size(block_size: int) -> int:
+    """The block size Mitsuba renders with when an integrator sets ``block_size``: rounded up to a power of
+    two (``SamplingIntegrator``: "Setting block size from 3 to next higher power of two: 4")."""
+    b = int(block_size)
+    if b < 1:
+        raise ValueError(f"block_size must be an integer >= 1, got {block_size!r}")
+    return 1 << (b - 1).bit_length()
+
+
 def auto_block_size(width: int, height: int, threads: int) -> int:
     """Mitsuba's block size when the integrator sets none: 32, halved until every thread has a block."""
     b = DEFAULT_BLOCK_SIZE
