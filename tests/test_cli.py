@@ -146,7 +146,7 @@ def test_render_refuses_bad_scenes(mi, tmp_path, capsys):
     assert "has no <integrator>" in _error_line(capsys, "render")
     zero = _scene(tmp_path, "zero.xml", sampler="vcsampler", spp=0)
     assert main(["render", str(zero), "-o", str(tmp_path / "o.exr")]) == 2
-    assert "sample_count must be an integer in [1, 2**31), got 0" in _error_line(capsys, "render")
+    assert "vcsampler: property 'sample_count' must be an integer in [1, 2**31), got 0" in _error_line(capsys, "render")
     net = _scene(tmp_path, "net.xml", sampler="vcsampler", spp=3).read_text().replace(
         '<integer name="sample_count"', '<string name="pattern" value="net"/><integer name="sample_count"')
     (tmp_path / "net.xml").write_text(net)

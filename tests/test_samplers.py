@@ -448,8 +448,14 @@ def test_bad_input(mi, vs, tmp_path):
         _sampler(mi, "vcsampler", 3, pattern="net")
     with pytest.raises(Exception, match="unreferenced property"):  # a typo is not silently ignored
         _sampler(mi, "vcsampler", 4, mask_sise=64)
-    with pytest.raises(Exception, match="sample_count"):
+    with pytest.raises(Exception, match="vcsampler: property 'sample_count' must be an integer in"):
         _sampler(mi, "vcsampler", 0)
+    with pytest.raises(Exception, match="vcsampler: property 'mask_seed' must be an integer >= 0"):
+        _sampler(mi, "vcsampler", 4, mask_seed=-2)
+    with pytest.raises(Exception, match="vcsampler: property 'sigma' must be a finite number > 0"):
+        _sampler(mi, "vcsampler", 4, sigma=0.0)
+    with pytest.raises(Exception, match="film_offset_x / film_offset_y need film_width and film_height"):
+        mi.load_dict({"type": "vcsampler", "film_offset_x": 2})
     with pytest.raises(Exception, match="sample_count"):
         _sampler(mi, "bestcandidate", 0)
     with pytest.raises(Exception, match="does not exist"):

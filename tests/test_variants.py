@@ -61,6 +61,20 @@ def test_default_picks_llvm_when_recent():
     assert vcsampler.llvm_ok() == (llvm_major() >= 17)
 
 
+def test_cuda_variant_without_a_device_falls_back_to_its_llvm_twin():
+    """No CUDA device: cuda_ad_rgb runs as llvm_ad_rgb (the same spectrum and AD), not as scalar_rgb."""
+    import drjit as dr
+    import mitsuba as mi
+
+    from vcsampler.variants import llvm_major
+    if dr.has_backend(dr.JitBackend.CUDA) or llvm_major() < 17 or "cuda_ad_rgb" not in mi.variants():
+        pytest.skip("needs a machine without CUDA, with libLLVM >= 17 and a cuda_ad_rgb build")
+    res = _run({"VCSAMPLER_VARIANT": "cuda_ad_rgb"})
+    assert res.returncode == 0, res.stderr
+    line = [ln for ln in res.stdout.splitlines() if ln.startswith("VARIANT")][0]
+    assert "VARIANT llvm_ad_rgb llvm_ad_rgb 1" in line and "no CUDA device" in line
+
+
 def test_unknown_variant_is_a_clear_error():
     import vcsampler
     with pytest.raises(ValueError, match="variant"):

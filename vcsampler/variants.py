@@ -75,7 +75,7 @@ def variant(name: str | None = None) -> str:
     ``name=None``: keep the variant already set, else ``$VCSAMPLER_VARIANT``, else ``llvm_ad_rgb``.
     An ``llvm_*`` variant is refused when Dr.Jit's libLLVM is older than 17 (or missing): a single
     ``RuntimeWarning`` is issued and ``scalar_rgb`` is used instead.  A ``cuda_*`` variant is refused
-    likewise when no CUDA device is present.
+    likewise when no CUDA device is present; it falls back to its ``llvm_*`` twin where that one runs.
     """
     global _warned
     import mitsuba as mi
@@ -90,13 +90,17 @@ def variant(name: str | None = None) -> str:
                          f"choose one of {', '.join(mi.variants())}")
     ok, why = _safe(name)
     if not ok:
+        # a cuda variant falls back to its llvm twin (same spectrum and AD) where that one runs
+        twin = "llvm_" + name[len("cuda_"):] if name.startswith("cuda_") else None
+        fallback = twin if twin in mi.variants() and _safe(twin)[0] else FALLBACK_VARIANT
         if not _warned:
-            warnings.warn(f"vcsampler: {why}; falling back to the {FALLBACK_VARIANT!r} variant, where the "
-                          f"project's samplers render about {SCALAR_SLOWDOWN}x slower than Mitsuba's 'independent' "
-                          f"(install Debian's libllvm19, or set DRJIT_LIBLLVM_PATH to libLLVM >= {MIN_LLVM})",
-                          RuntimeWarning, stacklevel=2)
+            slow = (f", where the project's samplers render about {SCALAR_SLOWDOWN}x slower than Mitsuba's "
+                    f"'independent' (install Debian's libllvm19, or set DRJIT_LIBLLVM_PATH to libLLVM >= "
+                    f"{MIN_LLVM})" if fallback == FALLBACK_VARIANT else "")
+            warnings.warn(f"vcsampler: {why}; falling back to the {fallback!r} variant{slow}", RuntimeWarning,
+                          stacklevel=2)
             _warned = True
-        name = FALLBACK_VARIANT
+        name = fallback
     if current != name:
         mi.set_variant(name)
     return name

@@ -149,9 +149,9 @@ def _scalar_tile(block: int, spp: int) -> int:
     return t
 
 
-def check_sample_count(spp) -> int:
+def check_sample_count(spp, name: str = "sample_count") -> int:
     if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or not 1 <= spp < 2 ** 31:
-        raise ValueError(f"sample_count must be an integer in [1, 2**31), got {spp!r}")
+        raise ValueError(f"{name} must be an integer in [1, 2**31), got {spp!r}")
     return int(spp)
 
 
@@ -201,12 +201,15 @@ class ScreenParameters:
 
     @classmethod
     def read(cls, props: PropertyReader) -> ScreenParameters:
-        spp = check_sample_count(props.integer("sample_count", 4))
+        spp = check_sample_count(props.integer("sample_count", 4), f"{props.plugin}: property 'sample_count'")
         seed = props.integer("seed", 0, minimum=0) & hashing.U32_MASK
         w = props.integer("film_width", None, minimum=1)
         h = props.integer("film_height", None, minimum=1)
         if (w is None) != (h is None):
             raise ValueError(f"{props.plugin}: give both film_width and film_height, or neither")
+        if w is None and ("film_offset_x" in props or "film_offset_y" in props):
+            raise ValueError(f"{props.plugin}: film_offset_x / film_offset_y need film_width and film_height "
+                             f"(or leave all four out: vcsampler.load_file / load_dict / bind read the film)")
         grid = None if w is None else FilmGrid(w, h, props.integer("film_offset_x", 0),
                                                 props.integer("film_offset_y", 0))
         return cls(spp, seed, grid, props.integer("block_size", 0, minimum=0))

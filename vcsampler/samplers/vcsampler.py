@@ -213,7 +213,13 @@ def resolve_mask(path=None, size=DEFAULT_MASK_SIZE, sigma=1.5, seed=0) -> RankMa
         return load_mask(path)
     if isinstance(size, bool) or not isinstance(size, int) or not 2 <= size <= 4096:
         raise ValueError(f"vcsampler: property 'mask_size' must be an integer in [2, 4096], got {size!r}")
-    return _generated_mask(size, check_sigma(sigma), check_seed(seed))
+    try:
+        sigma = check_sigma(sigma)
+        seed = check_seed(seed, "mask_seed")
+    except ValueError as exc:  # "<name> must be ..." -> the property's name as the XML has it
+        name, _, rest = str(exc).partition(" ")
+        raise ValueError(f"vcsampler: property '{name}' {rest}") from None
+    return _generated_mask(size, sigma, seed)
 
 
 class Rotations(_Option):
