@@ -5,7 +5,9 @@
 * ``torus.ply`` -- a torus (radii 1 and 0.35, 48 x 24 segments) as binary PLY with normals and UVs;
 * ``blob.obj`` -- a sphere with a smooth bump pattern (32 x 16 segments) as Wavefront OBJ with normals;
 * ``rings.png`` -- a 64 x 64 sRGB texture of rings and a checkerboard (the torus' diffuse colour);
-* ``sky.exr`` -- a 128 x 64 lat-long HDR sky (blue gradient, a warm sun spot) as RGB OpenEXR.
+* ``sky.exr`` -- a 128 x 64 lat-long HDR sky (blue gradient, a warm sun spot) as RGB OpenEXR;
+* ``sun_sky.exr`` -- a 256 x 128 lat-long HDR sky with clouds, a skyline and a small, very bright sun (the
+  environment of ``heldout/lens_envmap.xml``).
 
 The same files come out every time (no randomness); the checked-in copies are these files.
 """
@@ -110,12 +112,50 @@ def sky_map(width: int = 128, height: int = 64) -> np.ndarray:
     return (sky + sun).astype(np.float32)
 
 
+def sun_sky(width: int = 256, height: int = 128) -> np.ndarray:
+    """``float32 (height, width, 3)`` lat-long HDR sky in Mitsuba's ``envmap`` convention (row 0 = +y): a blue
+    gradient, soft clouds, a dark skyline of blocks along the horizon, dark ground and a small, very bright sun
+    (about 2.5 degrees across, ~90 % of the light)."""
+    v = (np.arange(height) + 0.5) / height
+    u = (np.arange(width) + 0.5) / width
+    theta = np.pi * v[:, None] * np.ones((1, width))          # 0 at the zenith (+y)
+    phi = 2 * np.pi * u[None, :] * np.ones((height, 1))
+    d = np.stack([np.sin(theta) * np.sin(phi), np.cos(theta), -np.sin(theta) * np.cos(phi)], -1)
+    up = d[..., 1]
+    elev = np.arcsin(np.clip(up, -1, 1))
+    sky = np.array([0.25, 0.45, 1.0]) * (0.35 + 0.65 * np.clip(up, 0, 1)[..., None]) \
+        + np.array([0.45, 0.42, 0.38]) * (1 - np.clip(up, 0, 1)[..., None]) ** 4
+    # soft clouds: a fixed sum of bumps in (phi, elevation)
+    clouds = np.zeros_like(up)
+    for cphi, celev, w, h, a in ((0.6, 0.35, 0.35, 0.08, 1.2), (2.1, 0.22, 0.5, 0.06, 1.0),
+                                 (3.4, 0.5, 0.3, 0.1, 0.9), (4.6, 0.28, 0.45, 0.07, 1.3),
+                                 (5.6, 0.6, 0.25, 0.09, 0.8)):
+        dphi = np.angle(np.exp(1j * (phi - cphi)))
+        clouds += a * np.exp(-0.5 * ((dphi / w) ** 2 + ((elev - celev) / h) ** 2))
+    sky = sky + clouds[..., None] * np.array([0.9, 0.9, 0.92])
+    # skyline: blocks of fixed heights along the horizon (48 blocks around the circle)
+    k = np.floor(phi / (2 * np.pi) * 48).astype(int) % 48
+    heights = 0.02 + 0.09 * (0.5 + 0.5 * np.sin(2.3 * np.arange(48) + 0.7 * np.arange(48) ** 1.3))
+    skyline = (elev < heights[k]) & (elev >= 0)
+    sky = np.where(skyline[..., None], np.array([0.06, 0.055, 0.05]), sky)
+    ground = np.array([0.12, 0.1, 0.08]) * (0.6 + 0.4 * np.clip(-up, 0, 1))[..., None]
+    sky = np.where(up[..., None] < 0, ground, sky)
+    # the sun: elevation 40 degrees, a disk of radius ~1.25 degrees with a smooth edge
+    se, sp = np.radians(40.0), np.radians(215.0)
+    sun_dir = np.array([np.cos(se) * np.sin(sp), np.sin(se), -np.cos(se) * np.cos(sp)])
+    ang = np.arccos(np.clip(d @ sun_dir, -1, 1))
+    sun = np.clip((np.radians(1.25) - ang) / np.radians(0.7) + 0.5, 0, 1)[..., None] \
+        * np.array([3000.0, 2700.0, 2300.0])
+    return (sky + sun).astype(np.float32)
+
+
 def main(folder=None) -> Path:
     out = Path(folder) if folder else Path(__file__).resolve().parent / "assets"
     write_ply(out / "torus.ply", *torus())
     write_obj(out / "blob.obj", *blob())
     write_png(out / "rings.png", rings_texture())
     write_rgb_exr(out / "sky.exr", sky_map())
+    write_rgb_exr(out / "sun_sky.exr", sun_sky())
     return out
 
 

@@ -80,7 +80,8 @@ def test_example_assets_are_what_the_script_writes(tmp_path):
 
     from vcsampler.io import read_rgb_exr
     np.testing.assert_array_equal(mpimg.imread(tmp_path / "rings.png"), mpimg.imread(SCENES / "assets" / "rings.png"))
-    np.testing.assert_array_equal(read_rgb_exr(tmp_path / "sky.exr"), read_rgb_exr(SCENES / "assets" / "sky.exr"))
+    for name in ("sky.exr", "sun_sky.exr"):
+        np.testing.assert_array_equal(read_rgb_exr(tmp_path / name), read_rgb_exr(SCENES / "assets" / name))
 
 
 @needs_examples
