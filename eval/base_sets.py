@@ -8,16 +8,15 @@
 2. At the counts where the lattice is degenerate (4, 6): masks optimised for the lattice and for the
    best Latin set, scored on held-out edges and bumps that every pixel shares (the shading
    dimensions' model) -- plain and blurred ratios over independent.
-3. Candidates for the shading dimensions, light selection included: for every Korobov generator ``g``
-   (``g`` and ``n - g`` are mirror images, so ``g <= n/2``; ``g`` and its inverse mod ``n`` are the same
-   lattice with the coordinates swapped), the Latin set of the film at 4 and 6 spp and the searched net
-   and the reversed lattices (:func:`reversed_lattice`) at powers of two up to 16, the MSE under random
-   rotations on random edges, smooth bumps, axis-aligned rectangles and light selection among
-   ``S = 2, 3, 4, 8`` lights (Mitsuba's emitter selection: the first coordinate picks strip ``floor(S x)``
-   and is rescaled, ``S x - i``; a random edge per strip) and smooth bumps periodic in one coordinate
-   (:class:`PeriodicBumps`), as the ratio shipped shading set / candidate (higher is better; the shipped
-   set first).  ``--masks`` adds, per candidate, the held-out plain and blurred ratios over independent
-   of a mask optimised for it (:func:`optimised_blur`).
+3. Candidates for the shading dimensions, light selection included: for every Korobov generator ``g`` (``g`` and
+   ``n - g`` are mirror images, so ``g <= n/2``; ``g`` and its inverse mod ``n`` are the same lattice with the
+   coordinates swapped), the Latin set of the film at 4 and 6 spp and the searched net and the reversed lattices
+   (:func:`vcsampler.optimize.bases.reversed_lattice`) at powers of two up to 16, the MSE under random rotations
+   on random edges, smooth bumps, axis-aligned rectangles and light selection among ``S = 2, 3, 4, 8`` lights
+   (Mitsuba's emitter selection: the first coordinate picks strip ``floor(S x)`` and is rescaled, ``S x - i``; a
+   random edge per strip) and smooth bumps periodic in one coordinate (:class:`PeriodicBumps`), as the ratio
+   shipped shading set / candidate (higher is better; the shipped set first).  ``--masks`` adds, per candidate,
+   the held-out plain and blurred ratios over independent of a mask optimised for it (:func:`optimised_blur`).
 4. ``--generators COUNTS``: per count, the max-min-distance generator ``g0`` against the rule's choice
    (:func:`generator_choice`) on those families and pixel-sized disks (``g0`` / choice MSE per family).
 
@@ -123,31 +122,10 @@ class PeriodicBumps:
         return float(((f - self.integrals[:, None]) ** 2).mean())
 
 
-def reversed_lattice(n: int, g: int):
-    """The Korobov lattice with its first coordinate's strata bit-reversed: ``(rev_m(k) / n, {k g / n})``
-    for ``n = 2^m`` and odd ``g``, moved like a lattice -- ``x`` inside its stratum ``[0, 1/n)``, ``y`` by a
-    full rotation (:class:`~vcsampler.optimize.bases.BaseSet` with basis ``((1, 0), (0, n))``).
-
-    A (0,m,2)-net for every odd ``g`` (``k`` with fixed low ``d`` bits -- one ``x`` interval of width
-    ``2^-d`` -- has ``k g mod n`` running over every ``y`` interval of width ``2^(d-m)`` once), and the
-    points in one dyadic strip of ``x`` are the same construction for ``n / 2^d`` points: light selection
-    among ``2^d`` lights sees a net in every strip, where a lattice puts them on a line.  Every sample is
-    uniform: the ``n`` points lie one per ``x`` stratum, so ``P + [0, 1/n) x [0, 1)`` tiles the torus once.
-    The error is 1-periodic in the ``y`` rotation but not in the ``x`` one (a shift by ``1/n`` gives another
-    set), unlike a lattice's over its cell."""
-    from vcsampler.optimize.bases import BaseSet
-    from vcsampler.points.sobol import reverse_bits32
-    if n & (n - 1) or g % 2 == 0:
-        raise ValueError(f"reversed_lattice needs a power-of-two n and an odd g, got n={n}, g={g}")
-    k = np.arange(n)
-    rev = reverse_bits32(k.astype(np.uint32)) / 2.0 ** 32  # rev_m(k) / n
-    return BaseSet(np.stack([rev, (k * g % n) / n], axis=1), ((1, 0), (0, n)), f"reversed g={g}")
-
-
 def shading_candidates(n: int):
     """The shipped shading set of count ``n`` first, then every other generator ``g <= n/2`` coprime to
     ``n``, the film's Latin set and (powers of two up to 16) the searched net and the reversed lattices
-    (:func:`reversed_lattice`)."""
+    (:func:`vcsampler.optimize.bases.reversed_lattice`)."""
     import math
 
     from vcsampler.optimize import bases
@@ -162,7 +140,7 @@ def shading_candidates(n: int):
     if n & (n - 1) == 0 and 2 <= n <= 16:
         out.append(bases.net_base(n))
     if n & (n - 1) == 0 and 4 <= n <= 16:  # at 2 the reversed lattice is the lattice
-        out += [reversed_lattice(n, g) for g in range(1, n // 2 + 1, 2)]
+        out += [bases.reversed_lattice(n, g) for g in range(1, n // 2 + 1, 2)]
     return out
 
 

@@ -217,6 +217,13 @@ def test_one_d_masks_start_from_the_rank_mask():
         assert anneal.energy(t, kinds, a.ravel(), 32) < bound * anneal.energy(t, kinds, start, 32), fam.kind
 
 
+def bad_copy(values):
+    """``values`` with its first value written twice: no longer a permutation."""
+    bad = np.array(values)
+    bad[0, 0, 0] = bad[0, 0, 1]
+    return bad
+
+
 def test_rotation_set_file_roundtrip_and_errors(tmp_path):
     cfg = TrainingConfig(side=16, masks=2, iterations=2000, edges=8, bumps=4, axis_steps=4, masks_1d=1,
                          iterations_1d=2000, net_candidates=8)
@@ -231,6 +238,19 @@ def test_rotation_set_file_roundtrip_and_errors(tmp_path):
         assert np.array_equal(back.get(n).values_1d, rset.get(n).values_1d)
         assert back.get(n).values_1d.shape == (1, 16, 16)
     assert back.get(2) is None
+    # 4 spp (cfg.reversed_counts): masks 1.. for the reversed lattice too, kept by the file
+    r4 = back.get(4)
+    assert r4.reversed.name == "reversed g=3" and r4.values_reversed.shape == (1, 16, 16)
+    assert np.array_equal(r4.values_reversed, rset.get(4).values_reversed) and back.get(3).reversed is None
+    swapped = r4.with_reversed()
+    assert swapped.shading is r4.reversed and np.array_equal(swapped.values[1:], r4.values_reversed)
+    assert np.array_equal(swapped.values[0], r4.values[0]) and back.get(3).with_reversed() is back.get(3)
+    with pytest.raises(RotationFileError, match="reversed-lattice rotation mask 0"):
+        RotationMasks(4, r4.values, r4.film, r4.shading, None, r4.reversed, bad_copy(r4.values_reversed)).check()
+    with pytest.raises(RotationFileError, match="needs its masks"):
+        RotationMasks(4, r4.values, r4.film, r4.shading, None, r4.reversed).check()
+    with pytest.raises(ValueError, match="reversed_counts must be powers of two >= 4"):
+        TrainingConfig(reversed_counts=(6,))
     # the same configuration gives the same bits, whatever the number of jobs
     again = rotations.optimize_rotations([3], cfg, jobs=2)
     assert np.array_equal(again.get(3).values, rset.get(3).values)
@@ -254,6 +274,16 @@ def test_rotation_set_file_roundtrip_and_errors(tmp_path):
     np.savez(tmp_path / "v2.npz", **old)
     v2 = load_rotations(tmp_path / "v2.npz")
     assert v2.config.nets == "none" and np.array_equal(v2.get(3).values, rset.get(3).values)
+    # a file of format 3 (before reversed lattices): read without them
+    with np.load(path) as z:
+        old3 = {k: z[k] for k in z.files if not k.startswith(("masksrev_", "reversed_"))}
+    old3["format"] = np.array(3)
+    cfg3 = dict(json.loads(str(old3["config"])))
+    cfg3.pop("reversed_counts")
+    old3["config"] = np.array(json.dumps(cfg3))
+    np.savez(tmp_path / "v3.npz", **old3)
+    v3 = load_rotations(tmp_path / "v3.npz")
+    assert v3.config.reversed_counts == () and v3.get(4).reversed is None
     np.savez(tmp_path / "foreign.npz", x=np.zeros(3))
     with pytest.raises(RotationFileError, match="not a rotation-mask file"):
         load_rotations(tmp_path / "foreign.npz")
@@ -445,12 +475,15 @@ def test_generator_rule(eval_script):
 
 
 def test_reversed_lattice(eval_script):
-    """eval/base_sets.py's reversed lattice: a (0,m,2)-net whose x-strata stay put under its rotations (so every
+    """The reversed lattice: a (0,m,2)-net whose x-strata stay put under its rotations (so every
     sample is uniform: one point per stratum, y rotated fully), whose half strip is the same construction
     for n/2 points, and which beats the shipped lattice on light selection among two lights at 16 spp."""
     mod = eval_script("base_sets")
     n, g = 16, 7
-    b = mod.reversed_lattice(n, g)
+    b = bases.reversed_lattice(n, g)
+    assert b.check_tiling() and bases.reversed_lattice(4).points.tolist() == [[0, 0], [.5, .75], [.25, .5], [.75, .25]]
+    moved_x = bases.BaseSet(b.points + np.eye(n, 2)[:, :1] * [0.3 / n, 0], b.basis, "one point off its stratum")
+    assert not moved_x.check_tiling()  # its cell would overlap the next one: a sample would not be uniform
     q = np.rint(b.points * n).astype(int)
     assert sorted(q[:, 0]) == list(range(n)) and sorted(q[:, 1]) == list(range(n))
     for d in range(5):  # every elementary interval 2^-d x 2^(d-4) holds one point
@@ -462,10 +495,10 @@ def test_reversed_lattice(eval_script):
     dy = (moved[..., 1] - b.points[None, :, 1] - u[:, None, 1] + 0.5) % 1.0 - 0.5  # y: rotated by u2 mod 1
     assert np.abs(dy).max() < 1e-9
     half = b.points[b.points[:, 0] < 0.5] * (2, 1)
-    sub = mod.reversed_lattice(n // 2, g % (n // 2)).points
+    sub = bases.reversed_lattice(n // 2, g % (n // 2)).points
     assert sorted(map(tuple, half.round(9))) == sorted(map(tuple, sub.round(9)))
-    with pytest.raises(ValueError, match="power-of-two n and an odd g"):
-        mod.reversed_lattice(12, 5)
+    with pytest.raises(ValueError, match="power-of-two n >= 2 and an odd g"):
+        bases.reversed_lattice(12, 5)
     rng = np.random.default_rng(5)
     two, shifts = integrands.edges(2 * 256, rng), rng.random((256, 2))
     assert mod.strip_mse(b.sets(shifts), 2, two) < 0.8 * mod.strip_mse(bases.lattice_base(n).sets(shifts), 2, two)

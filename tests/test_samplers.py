@@ -260,6 +260,42 @@ def test_sensors_with_identical_sampler_declarations(mi, vs, position_scene, pos
             vs.bind(merged)
 
 
+def test_shading_set_follows_the_scene_emitters(mi, vs):
+    """shading_set=auto: at 4 spp (the shipped set's reversed-lattice masks) the dimensions after the film's
+    move the reversed lattice where no emitter samples an image (the Cornell box: one area light), the
+    lattice with an environment map or a bitmap-textured light and where no scene is known; 'lattice' /
+    'reversed' force the choice; a count without reversed masks keeps the lattice."""
+    import drjit as dr
+
+    def sampler(extra=None, spp=4, **opts):
+        d = mi.cornell_box()
+        d["sensor"]["film"].update(width=8, height=8)
+        d["sensor"]["sampler"] = {"type": "vcsampler", "sample_count": spp, **opts}
+        if extra:
+            d["extra"] = extra
+        return vs.load_dict(d).sensors()[0].sampler()
+
+    image = mi.Bitmap(np.ones((8, 16, 3), np.float32))
+    envmap = {"type": "envmap", "bitmap": image}
+    textured = {"type": "rectangle", "emitter": {"type": "area", "radiance": {"type": "bitmap", "bitmap": image}}}
+    auto = sampler()
+    assert auto.uses_reversed() and auto.optimized_masks().shading.name.startswith("reversed")
+    assert not sampler(envmap).uses_reversed() and not sampler(textured).uses_reversed()
+    assert not sampler(shading_set="lattice").uses_reversed()
+    assert sampler(envmap, shading_set="reversed").uses_reversed()
+    assert not sampler(spp=8).uses_reversed()
+    assert not _sampler(mi, "vcsampler", 4, 8, 8).uses_reversed()  # bound by hand: no scene known
+    forced = sampler(envmap, shading_set="reversed")
+    lattice = sampler(shading_set="lattice")
+    for s in (auto, forced, lattice):
+        s.seed(3, 256)
+    first = [(s.next_2d(), s.next_2d()) for s in (auto, forced, lattice)]  # the film, then a shading pair
+    assert dr.all(first[0][0].x == first[2][0].x)  # the film dimension is the same in all three
+    assert dr.all(first[0][1].x == first[1][1].x) and not dr.all(first[0][1].x == first[2][1].x)
+    with pytest.raises(Exception, match="property 'shading_set' must be one of"):
+        sampler(shading_set="net")
+
+
 def test_hand_set_film_size_must_match_the_film(mi, vs, position_scene):
     d = position_scene(mi, 32, 32, 4)
     d["sensor"]["sampler"].update(film_width=64, film_height=16)
@@ -366,6 +402,7 @@ def _bias_stats(mi, imgs, reference):
 
 
 @pytest.mark.parametrize("name,extra", [("vcsampler", {"mask_size": 64}),
+                                        ("vcsampler", {"mask_size": 64, "shading_set": "lattice"}),
                                         ("vcsampler", {"mask_size": 64, "rotations": "mask"}),
                                         ("vcsampler", {"mask_size": 64, "pattern": "net"}),
                                         ("bestcandidate", {}), ("zsobol", {})])
@@ -388,6 +425,8 @@ def test_unbiased_against_independent(mi, vs, cbox_reference, name, extra):
     assert z2 < 1.8, z2
     if name == "vcsampler" and extra.get("pattern") is None and extra.get("rotations") is None:
         assert scene.sensors()[0].sampler().optimized_masks() is not None
+        # the box has one untextured area light: the shading dimensions move the reversed lattice
+        assert scene.sensors()[0].sampler().uses_reversed() == (extra.get("shading_set") != "lattice")
         sampler = scene.sensors()[0].sampler()
         sampler._next_dim = lambda: mi.UInt32(0)  # a dimension bug: every call reuses dimension 0
         bad = np.stack([_np(mi.render(scene, seed=s)) for s in range(40)])

@@ -57,6 +57,10 @@ def add_arguments(p):
     p.add_argument("--net-check", action="store_true",
                    help="keep a film net only where its optimised mask also has the lower held-out blurred energy "
                         "(the previous shipped set: a film net at 4 spp only)")
+    p.add_argument("--reversed", default=",".join(map(str, d.reversed_counts)) or "none", metavar="COUNTS",
+                   help="counts (powers of two >= 4, comma-separated, or 'none') whose shading masks are also made "
+                        "for the reversed lattice, which the plugin moves instead of the lattice in scenes whose "
+                        "emitters sample no image (its property shading_set)")
     p.add_argument("--seed", type=int, default=d.seed, help="seed of integrands, initial masks and search (>= 0)")
     p.add_argument("-j", "--jobs", type=int, default=2, help="worker processes (>= 1)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -71,17 +75,26 @@ def run(args) -> int:
     if out.exists() and out.is_dir():
         raise ValueError(f"--output {str(out)!r} is a folder")
     counts = parse_counts(args.counts)
-    cfg = TrainingConfig(side=args.side, masks=args.masks, masks_1d=args.masks_1d, sigma=args.sigma,
-                         iterations=args.iterations, seed=args.seed, nets=args.nets,
-                         net_check=args.net_check)
+    try:
+        rev = () if args.reversed.strip().lower() == "none" else tuple(parse_counts(args.reversed))
+    except ValueError as exc:
+        raise ValueError(str(exc).replace("--counts", "--reversed", 1)) from None
+    try:
+        cfg = TrainingConfig(side=args.side, masks=args.masks, masks_1d=args.masks_1d, sigma=args.sigma,
+                             iterations=args.iterations, seed=args.seed, nets=args.nets,
+                             net_check=args.net_check, reversed_counts=rev)
+    except ValueError as exc:
+        raise ValueError(f"--reversed: {exc}" if "reversed_counts" in str(exc) else str(exc)) from None
     t0 = time.perf_counter()
     rset = optimize_rotations(counts, cfg, jobs=args.jobs, progress=not args.no_progress)
     elapsed = time.perf_counter() - t0
     rset.save(out)
     stats = rset.stats
     per_mask = [s["seconds"] for s in stats.values()]
+    extra = [n for n in rset.counts if rset.get(n).reversed is not None]
     print(f"wrote {out}: {len(rset.counts)} sample counts x ({cfg.masks} 2D + {cfg.masks_1d} 1D) masks of "
-          f"{cfg.side}x{cfg.side} in "
+          f"{cfg.side}x{cfg.side}"
+          f"{f', and {cfg.masks - 1} for the reversed lattice at {extra}' if extra else ''} in "
           f"{elapsed:.1f} s ({sum(per_mask) / max(1, len(per_mask)):.2f} s per mask, {args.jobs} jobs)")
     drop = [1.0 - s["energy"] / s["energy_initial"] for s in stats.values() if s["energy_initial"] > 0]
     if drop:

@@ -66,8 +66,8 @@ from ..points.lattice import korobov_generator, reduced_basis
 from ..points.scramble import owen_scramble
 from ..points.sobol import sobol_02
 
-__all__ = ["BaseSet", "lattice_base", "latin_base", "net_base", "base_sets", "check_nets", "FILM_LATIN",
-           "NET_CANDIDATES", "NET_DIMENSIONS"]
+__all__ = ["BaseSet", "lattice_base", "latin_base", "reversed_lattice", "REVERSED_GENERATOR", "net_base", "base_sets",
+           "check_nets", "FILM_LATIN", "NET_CANDIDATES", "NET_DIMENSIONS"]
 
 #: Owen scrambles of the Sobol' net the search of :func:`net_base` compares
 NET_CANDIDATES = 1024
@@ -121,14 +121,46 @@ class BaseSet:
         return (self.points[None, :, :] + self.shifts(u)[:, None, :]) % 1.0
 
     def check_tiling(self) -> bool:
-        """For a net: whether its points lie one in each ``2^-a x 2^-b`` box (what makes every sample
-        uniform under the digital shifts); True for the other kinds."""
-        if self.box is None:
+        """Whether the translates of the cell the set moves in tile the torus once (what makes every sample
+        uniform): for a net, one point in each ``2^-a x 2^-b`` box (digital shifts); for a set with a basis
+        (a lattice, a reversed lattice), ``P + cell`` covering every point of the torus exactly once
+        (:meth:`_cells_cover_once`); True for a set rotated over the whole torus."""
+        if self.box is None and self.basis is None:
             return True
+        if self.box is None:
+            return self._cells_cover_once()
         a, b = self.box
         q = self.fixed_points().astype(np.uint64)
         cells = ((q[:, 0] >> np.uint64(32 - a)) << np.uint64(b)) | (q[:, 1] >> np.uint64(32 - b))
         return a + b == self.count.bit_length() - 1 and len(np.unique(cells)) == self.count
+
+    def _cells_cover_once(self) -> bool:
+        """Whether ``P + {(s1 B1 + s2 B2) / n : s in [0, 1)^2}`` covers every point of the torus exactly once.
+
+        Exact, fast cases: ``P`` one coset of the lattice ``L`` spanned by ``B1 / n, B2 / n`` with ``n``
+        distinct points (a rank-1 lattice: the cell is a fundamental domain of ``L``, whose ``n`` points
+        mod ``Z^2`` are the ``n`` translates); basis ``((1, 0), (0, n))`` -- the cell ``[0, 1/n) x [0, 1)``
+        -- with the points' ``x`` at one offset in distinct strata ``[j/n, (j+1)/n)`` (a reversed lattice).  Otherwise
+        counted on a grid of 61 x 59 test points off every rational line of these sets."""
+        n, pts = self.count, self.points
+        basis = np.array(self.basis, dtype=np.float64).T / n  # columns B1 / n, B2 / n
+        distinct = len({tuple(v) for v in np.rint(pts * 4 * n).astype(np.int64) % (4 * n)}) == n
+        ab = np.linalg.solve(basis, (pts - pts[:1]).T)
+        if distinct and np.allclose(ab, np.rint(ab), atol=1e-9):
+            return True
+        if tuple(map(tuple, self.basis)) == ((1, 0), (0, n)):
+            nx = pts[:, 0] * n - pts[0, 0] * n  # the strata's common offset removed
+            return bool(np.allclose(nx, np.rint(nx), atol=1e-9)) and len(set(np.rint(nx).astype(np.int64) % n)) == n
+        inv = np.linalg.inv(basis)
+        g1, g2 = (np.arange(61) + 0.5 + 1e-7 * np.sqrt(2)) / 61, (np.arange(59) + 0.5 + 1e-7 * np.sqrt(3)) / 59
+        x = np.stack(np.meshgrid(g1, g2, indexing="ij"), axis=-1).reshape(-1, 1, 2)
+        reach = int(np.ceil(np.abs(basis).sum())) + 1  # the cell lies within this many unit squares of 0
+        hits = np.zeros(len(x), dtype=np.int64)
+        for mx in range(-reach, reach + 1):
+            for my in range(-reach, reach + 1):
+                s = (x - pts[None] - np.array([mx, my])) @ inv.T
+                hits += np.all((s >= 0) & (s < 1), axis=-1).sum(axis=1)
+        return bool(np.all(hits == 1))
 
     def fixed_points(self) -> np.ndarray:
         """``(n, 2)`` uint32: the points in 32-bit fixed point (``floor(x 2^32)``, exact for these rationals)."""
@@ -153,6 +185,33 @@ def lattice_base(n: int, g: int | None = None) -> BaseSet:
         raise ValueError(f"lattice generator g must be coprime to n = {n} (both projections stratified), got {g}")
     k = np.arange(n)
     return BaseSet(np.stack([k / n, (k * g % n) / n], axis=1), reduced_basis(n, g), f"lattice g={g}")
+
+
+#: the generator of the reversed lattice the plugin may use (at 4 spp: the Latin set 0, 2, 3, 1)
+REVERSED_GENERATOR = 3
+
+
+def reversed_lattice(n: int, g: int = REVERSED_GENERATOR) -> BaseSet:
+    """The Korobov lattice with its first coordinate's strata bit-reversed: ``(rev_m(k) / n, {k g / n})``
+    for ``n = 2^m`` and odd ``g``, moved like a lattice -- ``x`` inside its stratum ``[0, 1/n)``, ``y`` by a
+    full rotation (basis ``((1, 0), (0, n))``).
+
+    A (0,m,2)-net for every odd ``g`` (``k`` with fixed low ``d`` bits -- one ``x`` interval of width
+    ``2^-d`` -- has ``k g mod n`` running over every ``y`` interval of width ``2^(d-m)`` once), and the
+    points in one dyadic strip of ``x`` are the same construction for ``n / 2^d`` points: light selection
+    among ``2^d`` lights (Mitsuba picks the emitter with the first coordinate of the emitter pair) sees a
+    net in every strip, where a rank-1 lattice puts the strip's points on a line.  Every sample is
+    uniform: the ``n`` points lie one per ``x`` stratum, so ``P + [0, 1/n) x [0, 1)`` tiles the torus once
+    (the lattice argument of :mod:`vcsampler.optimize.rotations` with this cell).  The error is 1-periodic
+    in the ``y`` rotation but not in the ``x`` one (a shift by ``1/n`` gives another set), unlike a
+    lattice's over its cell: what costs it the arrangement on environment-map integrands.
+    """
+    from ..points.sobol import reverse_bits32
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2 or n & (n - 1) or g % 2 == 0:
+        raise ValueError(f"reversed_lattice needs a power-of-two n >= 2 and an odd g, got n={n}, g={g}")
+    k = np.arange(n)
+    rev = reverse_bits32(k.astype(np.uint32)) / 2.0 ** 32  # rev_m(k) / n
+    return BaseSet(np.stack([rev, (k * g % n) / n], axis=1), ((1, 0), (0, int(n))), f"reversed g={g}")
 
 
 def latin_base(n: int, sigma) -> BaseSet:

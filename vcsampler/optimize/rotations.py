@@ -9,7 +9,12 @@ The ``vcsampler`` plugin gives pixel ``p`` of a 2D dimension a rigid base set of
   inside one lattice cell, ``s(p) = (u1 B1 + u2 B2) / n`` with ``B1, B2`` the lattice's reduced basis;
 * at powers of two where it measures better, a (0,m,2)-net ``Q`` moved by the digital shift
   ``d(p) = (u1 2^-a, u2 2^-b)`` (xor in 32-bit fixed point) inside its ``2^-a x 2^-b`` boxes;
-* a Latin set rotated over the whole torus, ``s(p) = u`` (the film dimension at 6 spp).
+* a Latin set rotated over the whole torus, ``s(p) = u`` (the film dimension at 6 spp);
+* the reversed lattice ``(rev(k)/n, {k g/n})`` (:func:`~vcsampler.optimize.bases.reversed_lattice`),
+  moved like a lattice with the basis ``B1 = (1, 0), B2 = (0, n)``: ``x`` inside its stratum by
+  ``u1 / n``, ``y`` by a full rotation ``u2`` -- masks of their own (``cfg.reversed_counts``) for the
+  dimensions after the film's, which the plugin's ``shading_set`` uses in scenes without image-sampling
+  emitters.
 
 A rotation mask of side ``M`` is a permutation ``a`` of the ``M^2`` cells of the grid
 ``{((i + 1/2) / M, (j + 1/2) / M)}`` of ``(u1, u2)`` values over an ``M x M`` torus of pixels (value
@@ -28,6 +33,9 @@ pixel), moved by ``u``:
 * lattice: ``s(p)`` is uniform on the lattice's fundamental cell (the parallelogram spanned by
   ``B1 / n, B2 / n``, area ``1 / n``; the map ``u -> s`` is linear with constant Jacobian), and the
   ``n`` translates of the cell by the lattice points tile the torus;
+* reversed lattice: the same with the cell ``[0, 1/n) x [0, 1)``, whose translates by the points tile
+  the torus because the points lie one in each stratum ``[j/n, (j+1)/n)`` of ``x`` (checked with the
+  lattices' tiling by :meth:`~vcsampler.optimize.bases.BaseSet.check_tiling`);
 * net: ``d(p)`` is uniform on the fixed-point values of the box ``[0, 2^-a) x [0, 2^-b)``; xor with it
   is a bijection of the box containing ``q_k`` (it leaves the top ``a`` and ``b`` bits alone), so
   ``q_k xor d`` is uniform on that box, and the net's points lie one in each of the ``n`` boxes of
@@ -36,7 +44,7 @@ pixel), moved by ``u``:
 
 So every sample is uniform on ``[0, 1)^2`` and every estimate is unbiased, whatever the permutation.
 The optimiser only ever *swaps* values (:mod:`.anneal`), so every mask it produces is a permutation;
-:meth:`RotationMasks.check` verifies it, and the nets' tiling, on every load.
+:meth:`RotationMasks.check` verifies it, and every base set's tiling, on every load.
 
 What the optimisation does
 --------------------------
@@ -80,15 +88,15 @@ import numpy as np
 from ..io import atomic_write
 from ..validation import check_seed
 from . import anneal, integrands
-from .bases import NET_CANDIDATES, BaseSet, base_sets, check_nets, lattice_base
+from .bases import NET_CANDIDATES, BaseSet, base_sets, check_nets, lattice_base, reversed_lattice
 
 __all__ = ["TrainingConfig", "RotationMasks", "RotationSet", "DEFAULT_COUNTS", "value_sets", "lattice_sets",
            "initial_assignment", "optimize_count", "optimize_rotations", "default_rotations",
            "load_rotations", "RotationFileError"]
 
-FORMAT_VERSION = 3
-#: older formats still read (format 2: no nets)
-READABLE_FORMATS = (2, 3)
+FORMAT_VERSION = 4
+#: older formats still read (format 2: no nets; 3: no reversed lattices)
+READABLE_FORMATS = (2, 3, 4)
 #: sample counts of the shipped set: every count up to 64 (any count works with the lattice) and the
 #: powers of two up to 256
 DEFAULT_COUNTS = tuple(range(1, 65)) + (128, 256)
@@ -124,6 +132,8 @@ class TrainingConfig:
     #:                               held-out blurred energy (off: the harness measured it rejecting the
     #:                               net at 16 spp, where the scenes gain from it)
     masks_1d: int = 0             #: 1D masks per count (0: the 1D dimensions read the rank mask)
+    reversed_counts: tuple = (4,)  #: counts whose shading masks are also made for the reversed lattice
+    #:                               (bases.reversed_lattice; the plugin's shading_set)
     iterations_1d: int = 1_000_000  #: proposed swaps per 1D mask
     steps_1d: int = 256           #: 1D steps per 1D mask, at stratified levels
     waves_1d: int = 32            #: smooth 1D waves per 1D mask
@@ -150,6 +160,12 @@ class TrainingConfig:
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         check_nets(self.nets)
+        rc = self.reversed_counts
+        if isinstance(rc, (list, tuple)):
+            object.__setattr__(self, "reversed_counts", tuple(rc))
+        if not isinstance(rc, (list, tuple)) or any(isinstance(n, bool) or not isinstance(n, int) or n < 4
+                                                    or n & (n - 1) for n in rc):
+            raise ValueError(f"reversed_counts must be powers of two >= 4, got {rc!r}")
         if self.edges + self.bumps == 0:
             raise ValueError("edges + bumps must be at least 1 (the masks need integrands to train on)")
         if self.masks_1d and self.steps_1d + self.waves_1d == 0:
@@ -175,6 +191,11 @@ class RotationMasks:
     #: ``(K1, side, side)`` permutations of ``0 .. side^2 - 1``: the 1D dimensions' masks (levels
     #: ``(v + jitter) / side^2`` rotating the stratified set ``(k + u) / n``), or None
     values_1d: np.ndarray | None = field(repr=False, default=None)
+    #: the reversed lattice (:func:`~vcsampler.optimize.bases.reversed_lattice`) and ``(K - 1, side, side)``
+    #: masks of its own for the dimensions past the film's, or None: what the plugin's ``shading_set``
+    #: moves instead of ``shading`` where it chooses the reversed lattice
+    reversed: BaseSet | None = field(repr=False, default=None)
+    values_reversed: np.ndarray | None = field(repr=False, default=None)
 
     @property
     def side(self) -> int:
@@ -188,6 +209,14 @@ class RotationMasks:
         """The base set mask ``k`` moves."""
         return self.film if k == 0 else self.shading
 
+    def with_reversed(self) -> RotationMasks:
+        """These masks with the reversed lattice and its masks in place of the shading set and masks 1..K-1
+        (``self`` when there is none)."""
+        if self.reversed is None:
+            return self
+        values = np.concatenate([np.asarray(self.values[:1]), np.asarray(self.values_reversed)])
+        return RotationMasks(self.count, values, self.film, self.reversed, self.values_1d)
+
     def check(self) -> RotationMasks:
         """Raise :class:`RotationFileError` unless every mask is a permutation of ``0 .. side^2 - 1`` and
         both base sets have ``count`` points in ``[0, 1)^2``."""
@@ -196,6 +225,14 @@ class RotationMasks:
             raise RotationFileError(f"rotation masks for {self.count} spp: expected (K, M, M), got {v.shape}")
         m2 = v.shape[1] * v.shape[2]
         stacks = [("", v)] + ([("1D ", np.asarray(self.values_1d))] if self.values_1d is not None else [])
+        if (self.reversed is None) != (self.values_reversed is None):
+            raise RotationFileError(f"rotation masks for {self.count} spp: a reversed lattice needs its masks")
+        if self.reversed is not None:
+            r = np.asarray(self.values_reversed)
+            if r.shape != (v.shape[0] - 1, *v.shape[1:]):
+                raise RotationFileError(f"reversed-lattice masks for {self.count} spp: expected "
+                                        f"{(v.shape[0] - 1, *v.shape[1:])}, got {r.shape}")
+            stacks.append(("reversed-lattice ", r))
         for what, arr in stacks:
             if arr.ndim != 3 or arr.shape[1:] != v.shape[1:]:
                 raise RotationFileError(f"{what}rotation masks for {self.count} spp: expected (K, M, M) like "
@@ -204,7 +241,7 @@ class RotationMasks:
                 if not np.array_equal(np.sort(arr[k].ravel()), np.arange(m2)):
                     raise RotationFileError(f"{what}rotation mask {k} for {self.count} spp is not a permutation "
                                             f"of 0..{m2 - 1}: a sample would not be uniform")
-        for b in (self.film, self.shading):
+        for b in (self.film, self.shading) + ((self.reversed,) if self.reversed is not None else ()):
             pts = np.asarray(b.points) if b is not None else None
             if pts is None or pts.shape != (self.count, 2) or not np.all((pts >= 0) & (pts < 1)):
                 raise RotationFileError(f"rotation masks for {self.count} spp: a base set is not "
@@ -332,21 +369,32 @@ def _optimize_mask_1d(n: int, j: int, cfg: TrainingConfig):
     return a.reshape(cfg.side, cfg.side), {"energy_initial": e0, "energy": e1, "accepted": acc}
 
 
+def _tasks(n: int, cfg: TrainingConfig) -> list:
+    """The masks of count ``n``: ``(k, reversed)`` -- 2D mask ``k >= 0``, 1D mask ``-1 - k`` for ``k < 0``,
+    and with ``reversed`` mask ``k >= 1`` for the reversed lattice (``cfg.reversed_counts``)."""
+    out = [(k, False) for k in range(-cfg.masks_1d, cfg.masks)]
+    if n in cfg.reversed_counts:
+        out += [(k, True) for k in range(1, cfg.masks)]
+    return out
+
+
 def optimize_count(n: int, config: TrainingConfig | None = None) -> tuple[RotationMasks, list]:
-    """Optimise the ``config.masks`` masks of sample count ``n``; returns the masks and per-mask stats."""
+    """Optimise the masks of sample count ``n`` (:func:`_tasks`); returns the masks and per-mask stats."""
     n = _check_count(n)
     cfg = config or TrainingConfig()
     bases = count_bases(n, cfg)
-    done = {k: _optimize_task(n, k, cfg, bases) for k in range(cfg.masks)}
-    done.update({-1 - j: _optimize_task(n, -1 - j, cfg, bases) for j in range(cfg.masks_1d)})
-    masks = _masks(n, [done[k][0] for k in range(cfg.masks)], [done[-1 - j][0] for j in range(cfg.masks_1d)],
-                   (done[0][2], bases[1]))
-    return masks, [done[k][1] for k in range(cfg.masks)] + [done[-1 - j][1] for j in range(cfg.masks_1d)]
+    tasks = _tasks(n, cfg)
+    done = {t: _optimize_task(n, *t, cfg, bases) for t in tasks}
+    return _assemble(n, cfg, {t: r[0] for t, r in done.items()}, done[(0, False)][2], bases), \
+        [done[t][1] for t in tasks]
 
 
-def _optimize_task(n: int, k: int, cfg: TrainingConfig, bases: tuple):
-    """Mask ``k`` of count ``n`` (2D for ``k >= 0``, 1D mask ``-1 - k`` for ``k < 0``): ``(mask, stats,
-    film base set)``, the last the set mask 0 moves (None for the other masks)."""
+def _optimize_task(n: int, k: int, rev: bool, cfg: TrainingConfig, bases: tuple):
+    """Mask ``k`` of count ``n`` (:func:`_tasks`): ``(mask, stats, film base set)``, the last the set mask 0
+    moves (None for the other masks).  A reversed-lattice mask ``k`` is trained like shading mask ``k`` (the
+    same integrands, start and search seeds) for the reversed lattice."""
+    if rev:
+        return (*_optimize_mask(n, k, cfg, (bases[0], reversed_lattice(n))), None)
     if k == 0:
         return _film_mask(n, cfg, bases)
     if k > 0:
@@ -354,10 +402,15 @@ def _optimize_task(n: int, k: int, cfg: TrainingConfig, bases: tuple):
     return (*_optimize_mask_1d(n, -1 - k, cfg), None)
 
 
-def _masks(n: int, arrays, arrays_1d, bases: tuple) -> RotationMasks:
-    film, shading = bases
-    v1 = np.stack(arrays_1d).astype(np.uint16) if len(arrays_1d) else None
-    return RotationMasks(n, np.stack(arrays).astype(np.uint16), film, shading, v1).check()
+def _assemble(n: int, cfg: TrainingConfig, arrays: dict, film: BaseSet, bases: tuple) -> RotationMasks:
+    """The :class:`RotationMasks` of count ``n`` from its masks ``{(k, reversed): mask}``."""
+    def stack(keys):
+        return np.stack([arrays[key] for key in keys]).astype(np.uint16) if keys else None
+    rev = n in cfg.reversed_counts and cfg.masks > 1
+    return RotationMasks(n, stack([(k, False) for k in range(cfg.masks)]), film, bases[1],
+                         stack([(-1 - j, False) for j in range(cfg.masks_1d)]),
+                         reversed_lattice(n) if rev else None,
+                         stack([(k, True) for k in range(1, cfg.masks)]) if rev else None).check()
 
 
 def _bases_worker(n, cfg_dict):
@@ -367,15 +420,15 @@ def _bases_worker(n, cfg_dict):
     return n, count_bases(n, TrainingConfig(**cfg_dict))
 
 
-def _worker(n, k, cfg_dict, bases=None):
-    """Task ``(n, k)``: 2D mask ``k`` for ``k >= 0``, 1D mask ``-1 - k`` for ``k < 0``; returns
-    ``(n, k, mask, stats, film base set)`` (the last for ``k = 0`` only, else None)."""
+def _worker(n, k, rev, cfg_dict, bases=None):
+    """Task ``(n, k, rev)`` (:func:`_tasks`); returns ``(n, k, rev, mask, stats, film base set)`` (the last
+    for mask 0 only, else None)."""
     import numba
     numba.set_num_threads(1)
     t = time.perf_counter()
-    a, st, film = _optimize_task(n, k, TrainingConfig(**cfg_dict), bases)
+    a, st, film = _optimize_task(n, k, rev, TrainingConfig(**cfg_dict), bases)
     st["seconds"] = time.perf_counter() - t
-    return n, k, a, st, film
+    return n, k, rev, a, st, film
 
 
 @dataclass(frozen=True)
@@ -402,7 +455,11 @@ class RotationSet:
             arrays[f"masks_{n}"] = np.asarray(m.values)
             if m.values_1d is not None:
                 arrays[f"masks1d_{n}"] = np.asarray(m.values_1d)
-            for tag, b in (("film", m.film), ("shading", m.shading)):
+            if m.reversed is not None:
+                arrays[f"masksrev_{n}"] = np.asarray(m.values_reversed)
+            for tag, b in (("film", m.film), ("shading", m.shading), ("reversed", m.reversed)):
+                if b is None:
+                    continue
                 arrays[f"{tag}_points_{n}"] = np.asarray(b.points, dtype=np.float64)
                 arrays[f"{tag}_basis_{n}"] = np.array(b.basis if b.basis is not None else [], dtype=np.int64)
                 arrays[f"{tag}_name_{n}"] = np.array(b.name)
@@ -424,18 +481,25 @@ def _parse(source, label: str) -> RotationSet:
             cfg_dict = json.loads(str(z["config"]))
             if int(z["format"]) == 2:  # written before nets existed: its base sets are lattices and Latin sets
                 cfg_dict.setdefault("nets", "none")
+            if int(z["format"]) <= 3:  # written before reversed lattices existed
+                cfg_dict.setdefault("reversed_counts", ())
             cfg = TrainingConfig(**cfg_dict)
             by = {}
             for n in z["counts"].tolist():
                 bases = []
-                for tag in ("film", "shading"):
+                for tag in ("film", "shading", "reversed"):
+                    if f"{tag}_points_{n}" not in z.files and tag == "reversed":
+                        bases.append(None)
+                        continue
                     basis = z[f"{tag}_basis_{n}"].tolist()
                     box = z[f"{tag}_box_{n}"].tolist() if f"{tag}_box_{n}" in z.files else []
                     bases.append(BaseSet(np.array(z[f"{tag}_points_{n}"], dtype=np.float64),
                                          tuple(tuple(int(c) for c in v) for v in basis) if basis else None,
                                          str(z[f"{tag}_name_{n}"]), tuple(int(c) for c in box) if box else None))
                 v1 = np.array(z[f"masks1d_{n}"]) if f"masks1d_{n}" in z.files else None
-                by[int(n)] = RotationMasks(int(n), np.array(z[f"masks_{n}"]), *bases, v1).check()
+                vr = np.array(z[f"masksrev_{n}"]) if f"masksrev_{n}" in z.files else None
+                by[int(n)] = RotationMasks(int(n), np.array(z[f"masks_{n}"]), bases[0], bases[1], v1, bases[2],
+                                           vr).check()
     except RotationFileError:
         raise
     except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
@@ -464,7 +528,7 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
         raise ValueError("counts must name at least one sample count")
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
-    tasks = [(n, k) for n in counts for k in range(-cfg.masks_1d, cfg.masks)]
+    tasks = [(n, k, rev) for n in counts for k, rev in _tasks(n, cfg)]
     # large counts first: their tables cost most, so the pool stays busy to the end
     tasks.sort(key=lambda t: -t[0])
     bar = None
@@ -477,25 +541,25 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
         with ExitStack() as stack:
             if jobs == 1:
                 bases = {n: count_bases(n, cfg) for n in counts}
-                results = (_worker(n, k, asdict(cfg), bases[n]) for n, k in tasks)
+                results = (_worker(n, k, rev, asdict(cfg), bases[n]) for n, k, rev in tasks)
             else:
                 pool = stack.enter_context(ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")))
                 # the net searches first (largest first), then every mask with its count's base sets
                 bases = dict(pool.map(_bases_worker, sorted(searched, reverse=True), [asdict(cfg)] * len(searched)))
                 bases.update({n: count_bases(n, cfg) for n in counts if n not in bases})
-                futs = [pool.submit(_worker, n, k, asdict(cfg), bases[n]) for n, k in tasks]
+                futs = [pool.submit(_worker, n, k, rev, asdict(cfg), bases[n]) for n, k, rev in tasks]
                 results = (fut.result() for fut in futs)
-            for n, k, a, st, film in results:
-                out[(n, k)], stats[(n, k)] = a, st
-                if k == 0:
+            for n, k, rev, a, st, film in results:
+                out.setdefault(n, {})[(k, rev)] = a
+                stats[f"{n}/{'r' if rev else ''}{k if k >= 0 else f'1d{-1 - k}'}"] = st
+                if k == 0 and not rev:
                     films[n] = film
                 bar and bar.update()
     finally:
         if bar is not None:
             bar.close()
-    by = {n: _masks(n, [out[(n, k)] for k in range(cfg.masks)],
-                    [out[(n, -1 - j)] for j in range(cfg.masks_1d)], (films[n], bases[n][1])) for n in counts}
-    return RotationSet(cfg, by, {f"{n}/{k if k >= 0 else f'1d{-1 - k}'}": st for (n, k), st in stats.items()})
+    by = {n: _assemble(n, cfg, out[n], films[n], bases[n]) for n in counts}
+    return RotationSet(cfg, by, stats)
 
 
 @lru_cache(maxsize=1)

@@ -23,8 +23,8 @@ from ..variants import variant
 from .base import variant_class
 from .binding import FilmGrid, UnboundSamplerError, film_grid
 
-__all__ = ["BUILTIN", "PLUGINS", "FilmGrid", "SharedSamplerError", "UnboundSamplerError", "bind", "film_grid",
-           "load_dict", "load_file", "plugin_class", "register"]
+__all__ = ["BUILTIN", "PLUGINS", "FilmGrid", "SharedSamplerError", "UnboundSamplerError", "bind",
+           "emitters_sample_images", "film_grid", "load_dict", "load_file", "plugin_class", "register"]
 
 #: Mitsuba's own samplers (the baselines of the evaluation and of the test battery)
 BUILTIN = ("independent", "stratified", "multijitter", "orthogonal", "ldsampler")
@@ -131,6 +131,7 @@ def bind(scene_or_sensor, block_size: int | None = None):
         sensors = [scene_or_sensor]
     else:
         raise ValueError(f"bind: expected a mitsuba Scene or Sensor, got {type(scene_or_sensor).__name__}")
+    images = emitters_sample_images(scene_or_sensor) if isinstance(scene_or_sensor, mi.Scene) else None
     grids = {}
     for sensor in sensors:
         sampler = sensor.sampler()
@@ -145,8 +146,21 @@ def bind(scene_or_sensor, block_size: int | None = None):
     for sensor in sensors:
         sampler = sensor.sampler()
         if is_screen_sampler(sampler):
-            sampler.bind_film(sensor.film(), block_size)
+            sampler.bind_film(sensor.film(), block_size, images)
     return scene_or_sensor
+
+
+def emitters_sample_images(scene) -> bool:
+    """Whether an emitter of ``scene`` samples an image: an environment map, or an emitter whose radiance
+    (or other parameter) is a bitmap -- a ``TensorXf`` among its traversed parameters.  Such emitters make
+    the 2D emitter sample meet axis-aligned regions (the map's piecewise-constant warp, the texels), where
+    the lattice arranges the error best (``vcsampler`` property ``shading_set``)."""
+    import mitsuba as mi
+    for emitter in scene.emitters():
+        params = mi.traverse(emitter)
+        if any(isinstance(params[k], mi.TensorXf) for k in params.keys()):
+            return True
+    return False
 
 
 #: keywords of ``mi.load_file`` / ``mi.load_dict`` that are not scene parameters

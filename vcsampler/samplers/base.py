@@ -260,6 +260,8 @@ class ScreenSampler:
         self._grid = params.grid
         self._props_grid = params.grid  # film_width / film_height / film_offset_* as given, or None
         self._block_size = rounded_block_size(params.block_size) if params.block_size else 0
+        #: whether an emitter of the scene the sampler is bound to samples an image (None: no scene)
+        self._emitter_images = None
 
     def _seed_pixels(self, lx, ly):
         """Per-lane state from grid pixel coordinates ``lx, ly`` (UInt32 / uint32 arrays)."""
@@ -276,9 +278,13 @@ class ScreenSampler:
     def _extra_state(self):
         return ()
 
+    def _on_bind(self):
+        """Rebuild what depends on the bound scene (:meth:`bind_film`'s ``emitter_images``)."""
+
     # ---- binding --------------------------------------------------------------------------------
-    def bind_film(self, film_or_grid, block_size=None):
-        """Bind to a Mitsuba film (or a :class:`FilmGrid`); ``block_size``: the integrator's (scalar variants).
+    def bind_film(self, film_or_grid, block_size=None, emitter_images=None):
+        """Bind to a Mitsuba film (or a :class:`FilmGrid`); ``block_size``: the integrator's (scalar variants);
+        ``emitter_images``: whether an emitter of the scene samples an image (None: not known).
 
         Bound to a film, the sampler keeps a reference to it and re-reads its crop, offset and border at
         every ``seed()``: a film changed after binding (``mi.traverse`` + ``update()``) re-binds itself.
@@ -300,6 +306,9 @@ class ScreenSampler:
         self._grid = grid
         if block_size is not None:
             self._block_size = rounded_block_size(block_size)
+        if emitter_images != self._emitter_images:
+            self._emitter_images = emitter_images
+            self._on_bind()
         self._seeded = False
         self._scalar_group = None
 

@@ -27,6 +27,14 @@
    - string
    - the shipped set
    - rotation-mask file from ``vcsampler optimize``, relative to the scene file
+ * - ``shading_set``
+   - ``auto`` | ``lattice`` | ``reversed``
+   - ``auto``
+   - with optimised rotations, the base set of the 2D dimensions after the film's where the set has masks
+     for the reversed lattice (the shipped set: 4 spp): ``reversed`` -- its strips of ``x`` are sub-nets
+     for light selection --, ``lattice``, or ``auto``: ``reversed`` when the sampler is bound to a scene
+     none of whose emitters samples an image (an environment map, a bitmap-textured light), else
+     ``lattice`` (:class:`ShadingSet`)
  * - ``optimized_dimensions``
    - int >= 0
    - 0
@@ -106,6 +114,13 @@ on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (
     where it integrates edges, bumps and pixel-sized disks better (4 and 16 spp in the shipped set),
     a searched (0,m,2)-net ``q`` instead of the lattice, moved by the digital shift
     ``q xor (u_x >> a, u_y >> b)`` inside its ``2^-a x 2^-b`` boxes, and at 6 spp a Latin set.
+    For the later dimensions, at 4 spp, the set also has masks for the *reversed lattice*
+    ``(rev(k)/n, {3k/n})`` (:func:`vcsampler.optimize.bases.reversed_lattice`), moved ``x`` inside its
+    stratum and ``y`` by a full rotation: where a scene's emitter pair selects among lights by its
+    first coordinate, the strip of each light holds a net of the pixel's points instead of the
+    lattice's points on a line.  Environment maps and textured lights turn the pair into axis-aligned
+    regions whose error the lattice arranges best, so ``shading_set = auto`` moves it only where no
+    emitter samples an image (:class:`ShadingSet`; docs/rotations.md measures both sides).
     They make the error itself blue noise, jointly in both coordinates and along the lattice's own
     error frequencies; the two independently shifted scalar masks of ``rotations = mask`` are blue
     per coordinate only.  Counts the set has no masks for (the shipped set: 1-64, 128, 256) use
@@ -237,6 +252,29 @@ class Rotations(_Option):
 DEFAULT_ROTATIONS = Rotations.OPTIMIZED
 
 
+class ShadingSet(_Option):
+    """The base set of the 2D dimensions after the film's, with optimised rotations (property ``shading_set``).
+
+    ``auto`` decides from the scene the sampler is bound to (``vcsampler.bind`` / ``load_file`` /
+    ``load_dict``): ``reversed`` when no emitter samples an image -- no environment map, no emitter with
+    a bitmap texture (a traversed ``TensorXf``: :func:`vcsampler.samplers.emitters_sample_images`) --,
+    ``lattice`` otherwise and when the sampler knows no scene (bound to a sensor or a film only).
+    Only counts whose rotation set has reversed-lattice masks change (the shipped set: 4 spp).
+    """
+
+    AUTO = "auto"          # reversed without image-sampling emitters, else lattice
+    LATTICE = "lattice"    # the rank-1 lattice (or the count's shading set) everywhere
+    REVERSED = "reversed"  # the reversed lattice wherever the rotation set has masks for it
+
+    @classmethod
+    def parse(cls, value) -> ShadingSet:
+        """The choice named ``value``; ValueError otherwise."""
+        return cls._parse("shading_set", value)
+
+
+DEFAULT_SHADING_SET = ShadingSet.AUTO
+
+
 @dataclass(frozen=True)
 class Parameters:
     """Every property of a ``vcsampler`` plugin, read and checked (:meth:`VCSampler.read_parameters`)."""
@@ -248,6 +286,7 @@ class Parameters:
     rotation_set: object = None   # a vcsampler.optimize.RotationSet (None: rotations = mask)
     optimized_dimensions: int = 0  # dimensions from this one on read the rank mask (0: none do)
     wavelength_samples: int | None = None  # hero wavelengths per 1D sample (None: the variant's)
+    shading_set: ShadingSet = DEFAULT_SHADING_SET
 
 
 # ---- the arithmetic (numpy or Dr.Jit through `ops`) -----------------------------------------------
@@ -592,7 +631,8 @@ class VCSampler(ScreenSampler):
             rset = load_rotations(cls._resolve(rpath)) if rpath else default_rotations()
         limit = props.integer("optimized_dimensions", 0, minimum=0)
         waves = props.integer("wavelength_samples", None, minimum=1, maximum=64)
-        return Parameters(screen, pattern, mask, rotations, rset, limit, waves)
+        shading = ShadingSet.parse(props.get("shading_set", DEFAULT_SHADING_SET.value))
+        return Parameters(screen, pattern, mask, rotations, rset, limit, waves, shading)
 
     @classmethod
     def _resolve(cls, path) -> str:
@@ -608,6 +648,7 @@ class VCSampler(ScreenSampler):
         self.rotations = params.rotations
         self.rotation_set = params.rotation_set
         self.optimized_dimensions = params.optimized_dimensions
+        self.shading_set = params.shading_set
         self.wavelength_samples = (params.wavelength_samples if params.wavelength_samples is not None
                                    else variant_wavelengths(self.mi, self.dr))
         self._rside = self.rotation_set.config.side if self.rotation_set is not None else 1
@@ -621,7 +662,22 @@ class VCSampler(ScreenSampler):
         rotation set has no masks for: then the rank-mask scheme, as documented above)."""
         if self.rotation_set is None or self.pattern is not Pattern.LATTICE:
             return None
-        return self.rotation_set.get(self._spp)
+        masks = self.rotation_set.get(self._spp)
+        return masks.with_reversed() if masks is not None and self.uses_reversed() else masks
+
+    def uses_reversed(self) -> bool:
+        """Whether the dimensions after the film's move the reversed lattice (``shading_set``, and for
+        ``auto`` the bound scene's emitters; only where the rotation set has masks for it)."""
+        if self.shading_set is ShadingSet.LATTICE:
+            return False
+        if self.shading_set is ShadingSet.AUTO and self._emitter_images is not False:
+            return False
+        masks = self.rotation_set.get(self._spp) if self.rotation_set is not None else None
+        return masks is not None and masks.reversed is not None and self.pattern is Pattern.LATTICE
+
+    def _on_bind(self):
+        if self.shading_set is ShadingSet.AUTO:
+            self._on_sample_count()
 
     def _on_sample_count(self):
         self._tables.values = Values(self._ops, self._rotation, self._spp, self.pattern, self.optimized_masks(),
@@ -676,6 +732,8 @@ class VCSampler(ScreenSampler):
     def to_string(self):
         opt = self.optimized_masks()
         rot = f"optimized {opt.masks}x{opt.side}^2" if opt is not None else "mask"
+        if opt is not None and opt.shading.name.startswith("reversed"):
+            rot += " (reversed lattice)"
         return (ScreenSampler.to_string(self)[:-1] + f", pattern={self.pattern.value!r}, rotations={rot}, "
                 f"mask={self.mask.shape[0]}x{self.mask.shape[1]} sigma={self.mask.sigma}"
                 + (f", wavelength_samples={self.wavelength_samples}" if self.wavelength_samples > 1 else "") + "]")
