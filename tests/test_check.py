@@ -386,3 +386,14 @@ def test_seed_aliasing_by_one_pixel_fails():
         al[k + S, : -S] = al[k, S:]
     res = check.run_battery(al, W, H, S)
     assert all(r.status == FAIL and r.statistic > 0.9 for r in _by(res, "seed-aliasing"))
+
+
+@pytest.mark.parametrize("shading_set", ["lattice", "reversed"])
+def test_vcsampler_passes_the_battery_with_either_shading_set_at_4_spp(shading_set):
+    """The battery (60 seeds, 8x8 px, 4 spp, 16 dimensions) passes for both shading sets of 4 spp: the
+    lattice (a sampler bound to no scene) and the reversed lattice that shading_set=auto picks in scenes
+    whose emitters sample no image."""
+    from vcsampler.check import check_sampler
+    rep = check_sampler({"type": "vcsampler", "shading_set": shading_set}, spp=4, dims=16, seeds=60, width=8,
+                        height=8)
+    assert rep.passed, rep.format_table()
