@@ -559,11 +559,11 @@ def test_hero_wavelength_offsets_keep_samples_uniform(mi):
     assert stats.kstest(vals, "uniform").pvalue > 1e-3
 
 
-@pytest.mark.parametrize("opts", [{}, {"rotations": "mask"}, {"pattern": "net"}])
+@pytest.mark.parametrize("opts", [{}, {"rotations": "mask"}, {"pattern": "net"}, {"shading_set": "reversed"}])
 def test_computed_lattices_give_the_gathered_values(mi, vs, opts, monkeypatch):
     """Lattice base points computed in the kernel (the default) and gathered from their tables: the same
-    bits in 1D and 2D dimensions, the film's own base set (a net at 4 and 16 spp, a Latin set at 6)
-    included."""
+    bits in 1D and 2D dimensions, the film's own base set (a net at 4 and 16 spp, a Latin set at 6) and the
+    reversed lattice of 4 spp (``brev32(k)`` for ``rev(k) / n``) included."""
     from vcsampler.samplers import vcsampler as plugin
     for spp in (1, 4, 6, 12, 16, 100):
         if opts.get("pattern") == "net" and spp & (spp - 1):

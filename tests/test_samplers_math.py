@@ -111,8 +111,11 @@ def test_computed_lattice_points_equal_the_tables():
         assert np.array_equal(fixed_fraction(k, n), patterns.lattice_1d(n)), n
     for n in (2, 3, 6, 12, 16, 100, 1024):
         pts, _ = patterns.rank1_lattice(n)
-        assert _lattice_generator(pts, n) == patterns.korobov_generator(n)
+        assert _lattice_generator(pts, n) == (patterns.korobov_generator(n), False)
         assert _lattice_generator(pts[::-1], n) is None  # the row order matters (point k in row k)
+    from vcsampler.optimize.bases import reversed_lattice
+    for n, g in ((4, 3), (16, 7), (64, 5)):
+        assert _lattice_generator(reversed_lattice(n, g).fixed_points(), n) == (g, True)
     assert _lattice_generator(sobol_02(16), 16) is None
     assert _lattice_generator(patterns.rank1_lattice(1 << 16)[0], 1 << 16) is None  # k r may overflow
 

@@ -164,7 +164,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..masks import RankMask, cached_mask, check_sigma, load_mask
-from ..points.sobol import sobol_02
+from ..points.sobol import reverse_bits32, sobol_02
 from ..validation import check_seed
 from . import hashing, patterns
 from .base import PropertyReader, ScreenParameters, ScreenSampler, pixel_key
@@ -417,16 +417,23 @@ def fixed_fraction(k, n: int):
 
 
 def _lattice_generator(points, n: int):
-    """``g`` when the fixed-point ``(n, 2)`` base set is the rank-1 lattice ``(frac(k), frac(k g mod n))``
-    (point ``k`` in row ``k``), else None (the set is gathered from its table)."""
+    """``(g, reversed)`` when the fixed-point ``(n, 2)`` base set is the rank-1 lattice ``(frac(k),
+    frac(k g mod n))`` (``reversed`` False) or, for a power-of-two ``n``, the reversed lattice ``(rev(k) / n,
+    frac(k g mod n))`` (``reversed`` True; ``rev(k) / n`` in fixed point is ``brev32(k)``), point ``k`` in
+    row ``k``; else None (the set is gathered from its table)."""
     pts = np.asarray(points, dtype=np.uint32).reshape(-1, 2)
     if n < 2 or n >= _ARITH_LIMIT or len(pts) != n:
         return None
     frac = patterns.lattice_1d(n)
-    if not np.array_equal(pts[:, 0], frac):
+    k = np.arange(n, dtype=np.uint32)
+    if np.array_equal(pts[:, 0], frac):
+        rev = False
+    elif n & (n - 1) == 0 and np.array_equal(pts[:, 0], reverse_bits32(k)):
+        rev = True
+    else:
         return None
     g = int(np.rint(pts[1, 1] * float(n) / 2.0 ** 32)) % n
-    return g if np.array_equal(pts[:, 1], frac[(np.arange(n) * g) % n]) else None
+    return (g, rev) if np.array_equal(pts[:, 1], frac[(np.arange(n) * g) % n]) else None
 
 
 class Lanes(NamedTuple):
@@ -578,7 +585,8 @@ class Values:
                     (ops.gather(base, 2 * k + 1) ^ ry) + (uy >> m))
         k = _stratum_index(ops, pkey, lanes.index, n)
         if self.generator is not None:  # the shading lattice computed, not gathered
-            px, py = fixed_fraction(k, n), fixed_fraction((k * self.generator) % n, n)
+            g, rev = self.generator
+            px, py = (ops.brev(k) if rev else fixed_fraction(k, n)), fixed_fraction((k * g) % n, n)
         else:
             px, py = ops.gather(base, 2 * k), ops.gather(base, 2 * k + 1)
         x, y = self._moved(px, py, ux, uy, self.basis, self.box)
