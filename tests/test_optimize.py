@@ -429,8 +429,15 @@ def test_optimize_command(tmp_path, capsys):
     assert main(["optimize", "-o", str(out), "--counts", "4", "--side", "16", "--masks", "1", "--nets", "none",
                  "--iterations", "1000", "-j", "1", "--no-progress"]) == 0
     assert load_rotations(out).get(4).film.name == "latin 0,2,3,1" and load_rotations(out).config.nets == "none"
+    assert main(["optimize", "-o", str(out), "--counts", "4,8", "--side", "16", "--masks", "2", "--reversed", "8",
+                 "--iterations", "1000", "-j", "1", "--no-progress"]) == 0
+    rset = load_rotations(out)
+    assert rset.get(4).reversed is None and rset.get(8).values_reversed.shape == (1, 16, 16)
+    assert "reversed lattice at [8]" in capsys.readouterr().out
     for args, word in ((["--counts", "2-x"], "--counts"), (["--side", "12"], "side"), (["-o", str(tmp_path / "r.txt")],
-                       "--output"), (["--masks", "0"], "masks"), (["--counts", "5000"], "sample count")):
+                       "--output"), (["--masks", "0"], "masks"), (["--counts", "5000"], "sample count"),
+                       (["--reversed", "6"], "--reversed: reversed_counts must be powers of two"),
+                       (["--reversed", "x"], "--reversed: expected")):
         argv = ["optimize", "-o", str(tmp_path / "bad.npz"), "--side", "16", "--iterations", "10", *args]
         assert main(argv) == 2
         assert word in capsys.readouterr().err
