@@ -181,7 +181,8 @@ def test_render_options_and_same_bits_in_every_process(mi, tmp_path, capsys):
 
 def test_render_switches_the_sampler_of_any_scene_mitsuba_reads(mi, tmp_path, capsys):
     """--sampler goes through Mitsuba's own parser: comments with '--' (which strict XML refuses), a
-    sensor from an <include>, a sampler shared by <ref>; the scene's sample_count and seed are kept."""
+    sensor from an <include>, a sampler shared by <ref>, enough shapes that appending the new sampler node
+    reallocates the parser's node list; the scene's sample_count and seed are kept."""
     sensor = ('<sensor type="perspective"><transform name="to_world"><lookat origin="0,0,4" target="0,0,0" '
               'up="0,1,0"/></transform><film type="hdrfilm"><integer name="width" value="16"/>'
               '<integer name="height" value="12"/></film><ref id="shared"/></sensor>')
@@ -190,7 +191,9 @@ def test_render_switches_the_sampler_of_any_scene_mitsuba_reads(mi, tmp_path, ca
         '<scene version="3.0.0"><!-- a comment -- with dashes --><integrator type="path"/>'
         '<sampler type="independent" id="shared"><integer name="sample_count" value="3"/>'
         '<integer name="seed" value="5"/></sampler>'
-        '<include filename="sensor.xml"/><shape type="sphere"/><emitter type="constant"/></scene>')
+        '<include filename="sensor.xml"/><shape type="sphere"/><emitter type="constant"/>'
+        + "".join(f'<shape type="sphere"><point name="center" x="{i}" y="0" z="-9"/></shape>' for i in range(40))
+        + '</scene>')
     assert main(["render", str(tmp_path / "s.xml"), "--sampler", "vcsampler:mask_size=64", "-o",
                  str(tmp_path / "o.exr")]) == 0
     assert "sampler vcsampler, 3 spp" in capsys.readouterr().out

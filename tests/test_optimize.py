@@ -491,6 +491,7 @@ def test_reversed_lattice(eval_script):
     assert b.check_tiling() and bases.reversed_lattice(4).points.tolist() == [[0, 0], [.5, .75], [.25, .5], [.75, .25]]
     moved_x = bases.BaseSet(b.points + np.eye(n, 2)[:, :1] * [0.3 / n, 0], b.basis, "one point off its stratum")
     assert not moved_x.check_tiling()  # its cell would overlap the next one: a sample would not be uniform
+    assert not bases.BaseSet(bases.lattice_base(8).points, ((1, 0), (0, 1)), "cell of area 1/64").check_tiling()
     q = np.rint(b.points * n).astype(int)
     assert sorted(q[:, 0]) == list(range(n)) and sorted(q[:, 1]) == list(range(n))
     for d in range(5):  # every elementary interval 2^-d x 2^(d-4) holds one point

@@ -267,13 +267,16 @@ def test_shading_set_follows_the_scene_emitters(mi, vs):
     'reversed' force the choice; a count without reversed masks keeps the lattice."""
     import drjit as dr
 
-    def sampler(extra=None, spp=4, **opts):
+    def scene(extra=None, spp=4, **opts):
         d = mi.cornell_box()
         d["sensor"]["film"].update(width=8, height=8)
         d["sensor"]["sampler"] = {"type": "vcsampler", "sample_count": spp, **opts}
         if extra:
             d["extra"] = extra
-        return vs.load_dict(d).sensors()[0].sampler()
+        return vs.load_dict(d)
+
+    def sampler(extra=None, spp=4, **opts):
+        return scene(extra, spp, **opts).sensors()[0].sampler()
 
     image = mi.Bitmap(np.ones((8, 16, 3), np.float32))
     envmap = {"type": "envmap", "bitmap": image}
@@ -285,6 +288,9 @@ def test_shading_set_follows_the_scene_emitters(mi, vs):
     assert sampler(envmap, shading_set="reversed").uses_reversed()
     assert not sampler(spp=8).uses_reversed()
     assert not _sampler(mi, "vcsampler", 4, 8, 8).uses_reversed()  # bound by hand: no scene known
+    box = scene()
+    vs.bind(box.sensors()[0])  # bound again to its sensor alone: keeps what the scene said
+    assert box.sensors()[0].sampler().uses_reversed()
     forced = sampler(envmap, shading_set="reversed")
     lattice = sampler(shading_set="lattice")
     for s in (auto, forced, lattice):

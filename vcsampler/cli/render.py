@@ -42,55 +42,6 @@ def add_arguments(parser) -> None:
     add_jobs(parser, "render threads (default: one per core)")
 
 
-def _sampler_child(state, sensor):
-    """``(key, index)`` of the sampler among the children of the sensor node, or ``None``."""
-    import mitsuba as mi
-    props = sensor.props
-    for key in props.keys():
-        kind = props.type(key)
-        if kind == mi.Properties.Type.ResolvedReference:
-            index = props.get(key).index()
-        elif kind == mi.Properties.Type.Reference:
-            index = state.id_to_index.get(props.get(key).id())
-        else:
-            continue
-        if index is not None and state.nodes[index].type == mi.ObjectType.Sampler:
-            return key, index
-    return None
-
-
-def switch_sampler(state, sampler) -> None:
-    """Give the first sensor of a parsed scene (``mi.parser.ParserState``) the sampler ``sampler`` (a spec,
-    see :mod:`vcsampler.samplers.spec`), keeping the old one's ``sample_count`` and ``seed``.
-
-    A new node: a sampler the sensor shares with others (``<ref>``) stays theirs.  Mitsuba's own parser
-    read the file, so includes, comments and ``$`` parameters are what ``mi.load_file`` sees.
-    """
-    import mitsuba as mi
-
-    from ..samplers.spec import parse_sampler
-    name, opts = parse_sampler(sampler)
-    sensor = next((n for n in state.nodes if n.type == mi.ObjectType.Sensor), None)
-    if sensor is None:
-        raise ValueError("--sampler: the scene has no <sensor> whose sampler could be replaced")
-    props = mi.Properties(name)
-    found = _sampler_child(state, sensor)
-    if found is not None:
-        key, index = found
-        old = state.nodes[index].props
-        for kept in SAMPLER_KEEP:
-            if kept in old:
-                props[kept] = old[kept]
-        del sensor.props[key]
-    for k, v in opts.items():
-        props[k] = v
-    node = mi.parser.SceneNode()
-    node.type, node.props = mi.ObjectType.Sampler, props
-    node.file_index, node.offset = sensor.file_index, sensor.offset  # where errors about it point
-    state.nodes.append(node)
-    sensor.props["sampler"] = mi.Properties.ResolvedReference(len(state.nodes) - 1)
-
-
 def _check_args(args) -> tuple[Path, Path]:
     """The scene and output paths once every option is known to be valid (nothing is loaded yet)."""
     from ..io import check_output
@@ -113,41 +64,35 @@ def _check_args(args) -> tuple[Path, Path]:
 
 
 def load_scene(scene_path: Path, sampler=None):
-    """The scene of ``scene_path`` (its sampler switched to ``sampler`` if given), loaded on one thread
-    with the plugins registered and bound; ``ValueError`` with Mitsuba's reason when it cannot load, has
-    no integrator or no sensor."""
+    """The scene of ``scene_path``, loaded on one thread with the plugins registered and bound; with
+    ``sampler`` (a spec, :mod:`vcsampler.samplers.spec`) its first sensor's sampler replaced, keeping the
+    old one's ``sample_count`` and ``seed`` -- through Mitsuba's own parser, as the harness loads a file
+    (includes, comments and shared samplers as Mitsuba reads them).  ``ValueError`` with Mitsuba's reason
+    when it cannot load, has no integrator or no sensor."""
     import mitsuba as mi
 
     from .. import samplers
     samplers.register()
-    try:
-        if sampler:
-            config = mi.parser.ParserConfig(mi.variant())
-            config.parallel = False
-            state = mi.parser.parse_file(config, str(scene_path))
-            switch_sampler(state, sampler)
-            mi.parser.transform_all(config, state)
-            resolver = mi.file_resolver()
-            scoped = mi.FileResolver(resolver)  # the scene's folder first, as mi.load_file has it
-            scoped.prepend(str(scene_path.resolve().parent))
-            mi.set_file_resolver(scoped)
-            try:
-                scene = mi.parser.instantiate(config, state)
-            finally:
-                mi.set_file_resolver(resolver)
-            block_size = samplers.parsed_block_size(state)
-        else:
-            scene = mi.load_file(str(scene_path), parallel=False)
-            block_size = samplers.file_block_size(scene_path)
-    except RuntimeError as exc:  # Mitsuba's parser errors: unknown plugin, bad property, ...
-        raise ValueError(f"cannot load {str(scene_path)!r}: {samplers.mitsuba_error(exc)}") from None
+    if sampler:
+        from ..harness.sources import load_with_sampler
+        from ..samplers.spec import parse_sampler
+        name, opts = parse_sampler(sampler)
+        try:
+            scene = load_with_sampler(scene_path, {"type": name, **opts}, SAMPLER_KEEP)
+        except ValueError as exc:
+            raise ValueError(f"cannot load {str(scene_path)!r}: {exc}") from None
+    else:
+        try:
+            scene = samplers.load_file(scene_path, parallel=False)
+        except RuntimeError as exc:  # Mitsuba's parser errors: unknown plugin, bad property, ...
+            raise ValueError(f"cannot load {str(scene_path)!r}: {samplers.mitsuba_error(exc)}") from None
     if not isinstance(scene, mi.Scene):
         raise ValueError(f"{str(scene_path)!r} is not a scene (its root is a {type(scene).__name__})")
     if scene.integrator() is None:
         raise ValueError(f"{str(scene_path)!r} has no <integrator>: add one, e.g. <integrator type=\"path\"/>")
     if not scene.sensors():
         raise ValueError(f"{str(scene_path)!r} has no <sensor>")
-    return samplers.bind(scene, block_size)
+    return scene
 
 
 def _check_spp(scene, spp: int) -> None:
@@ -169,14 +114,17 @@ def run(args) -> int:
     from ..samplers import mitsuba_error
     from ..variants import variant
     variant(args.variant)
-    threads = set_threads(args.jobs)
     scene = load_scene(scene_path, args.sampler)
     _check_spp(scene, args.spp)
+    # -j applies to the render only: Mitsuba's OpenEXR reader (an envmap) and writer hang when Dr.Jit
+    # has a single thread
+    threads = set_threads(args.jobs)
     try:
         img = mi.render(scene, spp=args.spp, seed=args.seed)
     except (RuntimeError, ValueError) as exc:  # e.g. a sampler that cannot serve this film or count
         raise ValueError(f"cannot render {str(scene_path)!r}: {mitsuba_error(exc)}") from None
-    set_threads(threads)  # Mitsuba's OpenEXR writer hangs when Dr.Jit has a single thread (-j 1)
+    finally:
+        set_threads(threads)
     bitmap = mi.Bitmap(img)
     if out.suffix.lower() not in LINEAR_SUFFIXES:  # 8-bit formats: sRGB
         bitmap = bitmap.convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.UInt8, srgb_gamma=True)

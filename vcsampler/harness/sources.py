@@ -210,8 +210,9 @@ def _mi_message(exc) -> str:
     return text
 
 
-def _parse(path: str, params: tuple):
-    """Parse ``path`` with ``params``: ``(state, config, nodes)``; ValueError with one line."""
+def _parse(path: str, params: tuple, film: bool = True):
+    """Parse ``path`` with ``params``: ``(state, config, nodes)`` (``film``: :func:`_structure`'s); ValueError
+    with one line."""
     import mitsuba as mi
     import mitsuba.parser as mp
     config = mp.ParserConfig(mi.variant())
@@ -224,7 +225,7 @@ def _parse(path: str, params: tuple):
             step(config, state)
     except RuntimeError as exc:
         raise ValueError(f"scene file {path}: {_mi_message(exc)}") from None
-    return state, config, _structure(state, path)
+    return state, config, _structure(state, path, film)
 
 
 def _refs(props) -> list[int]:
@@ -233,9 +234,10 @@ def _refs(props) -> list[int]:
             if props.type(k) == mi.Properties.Type.ResolvedReference]
 
 
-def _structure(state, path) -> dict:
+def _structure(state, path, film: bool = True) -> dict:
     """Indices in ``state.nodes`` of the first sensor, its film and its sampler (None without one);
-    ValueError when a part the harness needs is missing.
+    ValueError when a part the harness needs is missing (``film=False``: any film, or none, will do --
+    the film is then None).
 
     Indices, not nodes: a ``SceneNode`` (and its ``props``) taken from ``state.nodes`` is a view into
     the C++ ``std::vector``, and appending a node can reallocate it, leaving every view taken before
@@ -252,13 +254,15 @@ def _structure(state, path) -> dict:
     sensor = sensors[0]
     children = _refs(state.nodes[sensor].props)
     films = [i for i in children if types[i] == mi.ObjectType.Film]
+    samplers = [i for i in children if types[i] == mi.ObjectType.Sampler]
+    if not film:
+        return {"sensor": sensor, "film": films[0] if films else None, "sampler": samplers[0] if samplers else None}
     if not films:
         raise ValueError(f"scene file {path}: the sensor has no <film> (add <film type=\"hdrfilm\"> with "
                          "width and height)")
     film = state.nodes[films[0]].props.plugin_name()
     if film != "hdrfilm":
         raise ValueError(f"scene file {path}: the film must be an hdrfilm (RGB), got {film!r}")
-    samplers = [i for i in children if types[i] == mi.ObjectType.Sampler]
     return {"sensor": sensor, "film": films[0], "sampler": samplers[0] if samplers else None}
 
 
@@ -347,7 +351,24 @@ def _instantiate(state, config, path):
         scene = mp.instantiate(config, state)
     except RuntimeError as exc:
         raise ValueError(f"scene file {path}: {_mi_message(exc)}") from None
-    return samplers.bind(scene)
+    return samplers.bind(scene, samplers.parsed_block_size(state))
+
+
+def load_with_sampler(path, sampler: dict, keep: tuple = ()):
+    """The scene file ``path`` loaded as the harness loads it -- Mitsuba's parser without its merging of
+    identical objects, file paths made absolute, on the Dr.Jit threads its plugins need, the samplers
+    bound -- with the first sensor's sampler replaced by the plugin dict ``sampler`` (the old sampler's
+    properties named in ``keep`` carried over where ``sampler`` does not set them).  ValueError with one
+    line when the file cannot be loaded, has no sensor or no integrator."""
+    with load_threads(False):
+        state, config, nodes = _parse(str(path), (), film=False)
+        _absolute_paths(state, Path(path).parent)
+        if keep and nodes["sampler"] is not None:
+            old = state.nodes[nodes["sampler"]].props
+            sampler = {**{k: old[k] for k in keep if k in old}, **sampler}
+        _set_sampler(state, nodes, sampler)
+    with load_threads(any(_needs_threads(n.props) for n in state.nodes)):
+        return _instantiate(state, config, str(path))
 
 
 # --------------------------------------------------------------------------------------------------

@@ -124,7 +124,8 @@ class BaseSet:
         """Whether the translates of the cell the set moves in tile the torus once (what makes every sample
         uniform): for a net, one point in each ``2^-a x 2^-b`` box (digital shifts); for a set with a basis
         (a lattice, a reversed lattice), ``P + cell`` covering every point of the torus exactly once
-        (:meth:`_cells_cover_once`); True for a set rotated over the whole torus."""
+        (:meth:`_cells_cover_once`: two layouts, any other refused); True for a set rotated over the whole
+        torus."""
         if self.box is None and self.basis is None:
             return True
         if self.box is None:
@@ -135,32 +136,24 @@ class BaseSet:
         return a + b == self.count.bit_length() - 1 and len(np.unique(cells)) == self.count
 
     def _cells_cover_once(self) -> bool:
-        """Whether ``P + {(s1 B1 + s2 B2) / n : s in [0, 1)^2}`` covers every point of the torus exactly once.
+        """Whether ``P + {(s1 B1 + s2 B2) / n : s in [0, 1)^2}`` covers every point of the torus exactly once,
+        for the two layouts the sets use (any other is refused):
 
-        Exact, fast cases: ``P`` one coset of the lattice ``L`` spanned by ``B1 / n, B2 / n`` with ``n``
-        distinct points (a rank-1 lattice: the cell is a fundamental domain of ``L``, whose ``n`` points
-        mod ``Z^2`` are the ``n`` translates); basis ``((1, 0), (0, n))`` -- the cell ``[0, 1/n) x [0, 1)``
-        -- with the points' ``x`` at one offset in distinct strata ``[j/n, (j+1)/n)`` (a reversed lattice).  Otherwise
-        counted on a grid of 61 x 59 test points off every rational line of these sets."""
+        * ``P`` one coset of the lattice ``L`` spanned by ``B1 / n, B2 / n``, of cell area ``1/n``
+          (``|det B| = n``), with ``n`` distinct points: the cell is a fundamental domain of ``L``, whose
+          ``n`` points mod ``Z^2`` are the ``n`` translates (a rank-1 lattice);
+        * basis ``((1, 0), (0, n))`` -- the cell ``[0, 1/n) x [0, 1)`` -- with the points' ``x`` at one
+          offset in distinct strata ``[j/n, (j+1)/n)`` (a reversed lattice)."""
         n, pts = self.count, self.points
-        basis = np.array(self.basis, dtype=np.float64).T / n  # columns B1 / n, B2 / n
-        distinct = len({tuple(v) for v in np.rint(pts * 4 * n).astype(np.int64) % (4 * n)}) == n
-        ab = np.linalg.solve(basis, (pts - pts[:1]).T)
-        if distinct and np.allclose(ab, np.rint(ab), atol=1e-9):
-            return True
         if tuple(map(tuple, self.basis)) == ((1, 0), (0, n)):
             nx = pts[:, 0] * n - pts[0, 0] * n  # the strata's common offset removed
             return bool(np.allclose(nx, np.rint(nx), atol=1e-9)) and len(set(np.rint(nx).astype(np.int64) % n)) == n
-        inv = np.linalg.inv(basis)
-        g1, g2 = (np.arange(61) + 0.5 + 1e-7 * np.sqrt(2)) / 61, (np.arange(59) + 0.5 + 1e-7 * np.sqrt(3)) / 59
-        x = np.stack(np.meshgrid(g1, g2, indexing="ij"), axis=-1).reshape(-1, 1, 2)
-        reach = int(np.ceil(np.abs(basis).sum())) + 1  # the cell lies within this many unit squares of 0
-        hits = np.zeros(len(x), dtype=np.int64)
-        for mx in range(-reach, reach + 1):
-            for my in range(-reach, reach + 1):
-                s = (x - pts[None] - np.array([mx, my])) @ inv.T
-                hits += np.all((s >= 0) & (s < 1), axis=-1).sum(axis=1)
-        return bool(np.all(hits == 1))
+        b = np.array(self.basis, dtype=np.float64).T  # columns B1, B2 (units of 1/n)
+        if abs(round(float(np.linalg.det(b)))) != n:
+            return False
+        distinct = len({tuple(v) for v in np.rint(pts * 4 * n).astype(np.int64) % (4 * n)}) == n
+        ab = np.linalg.solve(b / n, (pts - pts[:1]).T)
+        return bool(distinct and np.allclose(ab, np.rint(ab), atol=1e-9))
 
     def fixed_points(self) -> np.ndarray:
         """``(n, 2)`` uint32: the points in 32-bit fixed point (``floor(x 2^32)``, exact for these rationals)."""

@@ -219,7 +219,7 @@ class RotationMasks:
 
     def check(self) -> RotationMasks:
         """Raise :class:`RotationFileError` unless every mask is a permutation of ``0 .. side^2 - 1`` and
-        both base sets have ``count`` points in ``[0, 1)^2``."""
+        every base set has ``count`` points in ``[0, 1)^2`` whose cells tile the torus."""
         v = np.asarray(self.values)
         if v.ndim != 3 or v.shape[1] != v.shape[2] or v.shape[0] < 1:
             raise RotationFileError(f"rotation masks for {self.count} spp: expected (K, M, M), got {v.shape}")
@@ -247,8 +247,9 @@ class RotationMasks:
                 raise RotationFileError(f"rotation masks for {self.count} spp: a base set is not "
                                         f"{self.count} points in [0, 1)^2")
             if not b.check_tiling():
-                raise RotationFileError(f"rotation masks for {self.count} spp: net base set {b.name!r} does not "
-                                        f"hold one point in each of its boxes: a sample would not be uniform")
+                raise RotationFileError(f"rotation masks for {self.count} spp: base set {b.name!r}: its cells do "
+                                        f"not tile the torus (a net: one point per box): a sample would not be "
+                                        f"uniform")
         return self
 
     def cells(self, k: int) -> np.ndarray:

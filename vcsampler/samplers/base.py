@@ -284,7 +284,8 @@ class ScreenSampler:
     # ---- binding --------------------------------------------------------------------------------
     def bind_film(self, film_or_grid, block_size=None, emitter_images=None):
         """Bind to a Mitsuba film (or a :class:`FilmGrid`); ``block_size``: the integrator's (scalar variants);
-        ``emitter_images``: whether an emitter of the scene samples an image (None: not known).
+        ``emitter_images``: whether an emitter of the scene samples an image (None: not known -- a sampler
+        bound to a scene before keeps what that scene said).
 
         Bound to a film, the sampler keeps a reference to it and re-reads its crop, offset and border at
         every ``seed()``: a film changed after binding (``mi.traverse`` + ``update()``) re-binds itself.
@@ -306,7 +307,7 @@ class ScreenSampler:
         self._grid = grid
         if block_size is not None:
             self._block_size = rounded_block_size(block_size)
-        if emitter_images != self._emitter_images:
+        if emitter_images is not None and emitter_images != self._emitter_images:  # None: keep what is known
             self._emitter_images = emitter_images
             self._on_bind()
         self._seeded = False

@@ -740,7 +740,7 @@ class VCSampler(ScreenSampler):
     def to_string(self):
         opt = self.optimized_masks()
         rot = f"optimized {opt.masks}x{opt.side}^2" if opt is not None else "mask"
-        if opt is not None and opt.shading.name.startswith("reversed"):
+        if opt is not None and self.uses_reversed():
             rot += " (reversed lattice)"
         return (ScreenSampler.to_string(self)[:-1] + f", pattern={self.pattern.value!r}, rotations={rot}, "
                 f"mask={self.mask.shape[0]}x{self.mask.shape[1]} sigma={self.mask.sigma}"
