@@ -255,15 +255,14 @@ def _structure(state, path, film: bool = True) -> dict:
     children = _refs(state.nodes[sensor].props)
     films = [i for i in children if types[i] == mi.ObjectType.Film]
     samplers = [i for i in children if types[i] == mi.ObjectType.Sampler]
-    if not film:
-        return {"sensor": sensor, "film": films[0] if films else None, "sampler": samplers[0] if samplers else None}
-    if not films:
-        raise ValueError(f"scene file {path}: the sensor has no <film> (add <film type=\"hdrfilm\"> with "
-                         "width and height)")
-    film = state.nodes[films[0]].props.plugin_name()
-    if film != "hdrfilm":
-        raise ValueError(f"scene file {path}: the film must be an hdrfilm (RGB), got {film!r}")
-    return {"sensor": sensor, "film": films[0], "sampler": samplers[0] if samplers else None}
+    if film:
+        if not films:
+            raise ValueError(f"scene file {path}: the sensor has no <film> (add <film type=\"hdrfilm\"> with "
+                             "width and height)")
+        kind = state.nodes[films[0]].props.plugin_name()
+        if kind != "hdrfilm":
+            raise ValueError(f"scene file {path}: the film must be an hdrfilm (RGB), got {kind!r}")
+    return {"sensor": sensor, "film": films[0] if films else None, "sampler": samplers[0] if samplers else None}
 
 
 def _file_props(state):

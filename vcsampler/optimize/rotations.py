@@ -407,7 +407,7 @@ def _assemble(n: int, cfg: TrainingConfig, arrays: dict, film: BaseSet, bases: t
     """The :class:`RotationMasks` of count ``n`` from its masks ``{(k, reversed): mask}``."""
     def stack(keys):
         return np.stack([arrays[key] for key in keys]).astype(np.uint16) if keys else None
-    rev = n in cfg.reversed_counts and cfg.masks > 1
+    rev = any(r for _, r in arrays)  # the tasks (_tasks) made reversed-lattice masks
     return RotationMasks(n, stack([(k, False) for k in range(cfg.masks)]), film, bases[1],
                          stack([(-1 - j, False) for j in range(cfg.masks_1d)]),
                          reversed_lattice(n) if rev else None,

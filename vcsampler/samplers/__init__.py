@@ -176,12 +176,13 @@ def _load(load, source, kwargs, block_size):
     obj = load(source, **kwargs)
     if not isinstance(obj, (mi.Scene, mi.Sensor)):
         return obj
+    block_size = block_size if isinstance(obj, mi.Scene) else None
     try:
-        return bind(obj, block_size if isinstance(obj, mi.Scene) else None)
+        return bind(obj, block_size)
     except SharedSamplerError:
         if "optimize" in kwargs:
             raise
-        return bind(load(source, **kwargs, optimize=False), block_size if isinstance(obj, mi.Scene) else None)
+        return bind(load(source, **kwargs, optimize=False), block_size)
 
 
 def parsed_block_size(state):
@@ -209,7 +210,6 @@ def load_file(path, **params):
     bound to their films (``params``: Mitsuba's, e.g. ``parallel=False``; in scalar variants the integrator's
     ``block_size`` is read from the file)."""
     import mitsuba as mi
-    register()
     return _load(mi.load_file, str(path), params, file_block_size(path, **params))
 
 

@@ -433,7 +433,7 @@ def _lattice_generator(points, n: int):
     else:
         return None
     g = int(np.rint(pts[1, 1] * float(n) / 2.0 ** 32)) % n
-    return (g, rev) if np.array_equal(pts[:, 1], frac[(np.arange(n) * g) % n]) else None
+    return (g, rev) if np.array_equal(pts[:, 1], frac[(k.astype(np.int64) * g) % n]) else None
 
 
 class Lanes(NamedTuple):
@@ -668,10 +668,14 @@ class VCSampler(ScreenSampler):
         """The optimised rotation masks used at the current sample count, or ``None`` when the 2D
         dimensions use the rank mask (``rotations = mask``, ``pattern = net``, or a sample count the
         rotation set has no masks for: then the rank-mask scheme, as documented above)."""
+        masks = self._count_masks()
+        return masks.with_reversed() if self.uses_reversed() else masks
+
+    def _count_masks(self):
+        """The rotation set's masks of the current count as stored (reversed-lattice masks unapplied), or None."""
         if self.rotation_set is None or self.pattern is not Pattern.LATTICE:
             return None
-        masks = self.rotation_set.get(self._spp)
-        return masks.with_reversed() if masks is not None and self.uses_reversed() else masks
+        return self.rotation_set.get(self._spp)
 
     def uses_reversed(self) -> bool:
         """Whether the dimensions after the film's move the reversed lattice (``shading_set``, and for
@@ -680,8 +684,8 @@ class VCSampler(ScreenSampler):
             return False
         if self.shading_set is ShadingSet.AUTO and self._emitter_images is not False:
             return False
-        masks = self.rotation_set.get(self._spp) if self.rotation_set is not None else None
-        return masks is not None and masks.reversed is not None and self.pattern is Pattern.LATTICE
+        masks = self._count_masks()
+        return masks is not None and masks.reversed is not None
 
     def _on_bind(self):
         if self.shading_set is ShadingSet.AUTO:
