@@ -518,3 +518,28 @@ def test_lattice_base_generator():
     assert bases.lattice_base(16, 7).check_tiling()
     with pytest.raises(ValueError, match="coprime to n = 16"):
         bases.lattice_base(16, 4)
+
+
+def test_cross_pair_pairing_script(eval_script):
+    """eval/cross_pair_pairing.py: the identity pairing of a 16-point lattice with itself puts the two pairs'
+    points on one line of the cross projection, so products of edges integrate worse than with random
+    padding (0.71x with the script's 600 shifts), while the multiplier 7 is better (1.32x).  With 60 shifts
+    and 30 edges, seeds 0-9 gave 0.60-0.80 and 1.25-1.48: the bounds 0.9 and 1.1 leave room for that."""
+    mod = eval_script("cross_pair_pairing")
+    pts = np.asarray(default_rotations().get(16).shading.points)
+    e = mod.pairing_errors(pts, [1, 7], edges=30, shifts=60, seed=3)
+    assert e["random"] / e["m = 1"] < 0.9 and e["random"] / e["m = 7"] > 1.1
+
+
+def test_white_arrangement_script(eval_script):
+    """eval/white_arrangement.py: every mask is still a permutation of its grid (check()), the base sets are
+    the shipped ones, the arrangement is not, and the same seed gives the same masks."""
+    mod = eval_script("white_arrangement")
+    white, shipped = mod.white_set(7), default_rotations()
+    assert white.counts == shipped.counts
+    for n in (4, 16):
+        w, s = white.get(n).check(), shipped.get(n)
+        assert w.film is s.film and w.shading is s.shading and not np.array_equal(w.values, s.values)
+        assert np.array_equal(np.sort(w.values.reshape(w.masks, -1), 1), np.sort(s.values.reshape(s.masks, -1), 1))
+    assert white.get(4).values_reversed is not None
+    assert np.array_equal(mod.white_set(7).get(8).values, white.get(8).values)

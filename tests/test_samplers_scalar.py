@@ -81,10 +81,10 @@ def test_scalar_contract_and_errors(variants, position_scene, error_chain):
 
 
 @pytest.mark.parametrize("block", [4, 3])
-def test_scalar_block_size_of_a_scene_file(variants, position_xml, tmp_path, block):
-    """An integrator's block_size in a scene file reaches the sampler (Mitsuba seeds the pixels of a
-    scalar render block by block), rounded up to a power of two as Mitsuba does: the scalar render of a
-    20x12 film, whose blocks of 4 tile it, equals the wavefront render at render seed 1."""
+def test_scalar_block_size_of_a_scene_file(variants, position_xml, position_scene, tmp_path, block):
+    """An integrator's block_size in a scene file or dict reaches the sampler (Mitsuba seeds the pixels of
+    a scalar render block by block), rounded up to a power of two as Mitsuba does: the scalar render of
+    a 20x12 film, whose blocks of 4 tile it, equals the wavefront render at render seed 1."""
     images = {}
     for variant in (variants, "scalar_rgb"):
         mi, vs = _use(variant)
@@ -92,6 +92,9 @@ def test_scalar_block_size_of_a_scene_file(variants, position_xml, tmp_path, blo
         path.write_text(position_xml(20, 12, 4, block_size=block))
         images[variant] = np.array(mi.render(vs.load_file(path), seed=1))
     assert np.abs(images[variants] - images["scalar_rgb"]).max() < 1e-5
+    d = position_scene(mi, 20, 12, 4)
+    d["integrator"]["block_size"] = block
+    assert np.abs(np.array(mi.render(vs.load_dict(d), seed=1)) - images["scalar_rgb"]).max() < 1e-5
 
 
 def test_spectral_variants_stratify_the_hero_wavelengths(variants):

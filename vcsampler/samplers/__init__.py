@@ -194,15 +194,23 @@ def parsed_block_size(state):
     return None
 
 
-def file_block_size(path, **params):
-    """The ``block_size`` an integrator of the scene file sets (its ``$`` parameters ``params``), or None.
-    Read only in scalar variants, the only ones whose samplers need it (:func:`decode_scalar_seed`)."""
+def _scalar_block_size(parse, source, params):
+    """The ``block_size`` an integrator of ``source`` sets, parsed by Mitsuba's ``parse`` (``mi.parser.parse_file``
+    or ``parse_dict``), or None.  Read only in scalar variants, the only ones whose samplers need it
+    (:func:`decode_scalar_seed`)."""
     import drjit as dr
     import mitsuba as mi
     if dr.is_jit_v(mi.Float):
         return None
     params = {k: v for k, v in params.items() if k not in _LOADER_OPTIONS}
-    return parsed_block_size(mi.parser.parse_file(mi.parser.ParserConfig(mi.variant()), str(path), **params))
+    return parsed_block_size(parse(mi.parser.ParserConfig(mi.variant()), source, **params))
+
+
+def file_block_size(path, **params):
+    """The ``block_size`` an integrator of the scene file sets (its ``$`` parameters ``params``), or None;
+    read only in scalar variants (:func:`_scalar_block_size`)."""
+    import mitsuba as mi
+    return _scalar_block_size(mi.parser.parse_file, str(path), params)
 
 
 def load_file(path, **params):
@@ -213,20 +221,9 @@ def load_file(path, **params):
     return _load(mi.load_file, str(path), params, file_block_size(path, **params))
 
 
-def _find_block_size(d):
-    if not isinstance(d, dict):
-        return None
-    for v in d.values():
-        if isinstance(v, dict) and v.get("type") in {"path", "direct", "volpath", "volpathmis", "aov",
-                                                     "prb", "prbvolpath", "depth", "moment", "stokes"}:
-            bs = v.get("block_size")
-            if bs:
-                return int(bs)
-    return None
-
-
 def load_dict(d, **kwargs):
     """``mi.load_dict(d)`` with the plugins registered for the active variant; a scene or sensor gets its
     samplers bound to their films."""
     import mitsuba as mi
-    return _load(mi.load_dict, d, kwargs, _find_block_size(d))
+    block_size = _scalar_block_size(mi.parser.parse_dict, d, {}) if isinstance(d, dict) else None
+    return _load(mi.load_dict, d, kwargs, block_size)
