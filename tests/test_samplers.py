@@ -683,6 +683,31 @@ def test_integrators(mi, vs, integrator):
         assert abs(img.mean() / ref.mean() - 1) < 0.02
 
 
+def test_particle_tracer_binds_to_the_whole_film(mi, vs):
+    """Mitsuba's particle tracer (``ptracer``) seeds the sampler with ``film.size() * spp`` lanes whatever the
+    crop and border: the sampler numbers them over the whole film (``particle_grid``), so cropped films and
+    films with ``sample_border`` render (they were refused: the lanes did not match the crop).  Its lanes
+    are light paths, not pixels; the image mean over 24 seeds agrees with independent's over 24 (t < 4:
+    the two means' standard error is ~1 % here, measured |t| < 1.5), and the vcsampler images differ
+    between seeds."""
+    def scene(sampler, **film):
+        d = mi.cornell_box()
+        d["integrator"] = {"type": "ptracer", "max_depth": 4}
+        d["sensor"]["film"].update(width=32, height=32, **film)
+        d["sensor"]["sampler"] = {"type": sampler, "sample_count": 4}
+        return vs.load_dict(d, parallel=False)
+
+    for film in ({"crop_offset_x": 8, "crop_offset_y": 4, "crop_width": 16, "crop_height": 16},
+                 {"sample_border": True}):
+        ours, ref = scene("vcsampler", **film), scene("independent", **film)
+        assert ours.sensors()[0].sampler().film_grid == vs.binding.FilmGrid(32, 32, 0, 0)
+        a = np.array([_np(mi.render(ours, seed=s)).mean() for s in range(24)])
+        b = np.array([_np(mi.render(ref, seed=s)).mean() for s in range(24)])
+        t = (a.mean() - b.mean()) / np.sqrt(a.var(ddof=1) / 24 + b.var(ddof=1) / 24)
+        assert abs(t) < 4, (film, t)
+        assert len(np.unique(a)) == 24
+
+
 @pytest.mark.parametrize("name", SAMPLERS)
 def test_clone_replays_through_a_symbolic_loop(mi, vs, jit_variant, name):
     """What prb's adjoint pass relies on (``ADIntegrator.render_backward``: the primal pass on

@@ -80,6 +80,19 @@ def test_scalar_contract_and_errors(variants, position_scene, error_chain):
     assert "render seed 0" in error_chain(err.value)
 
 
+def test_scalar_particle_tracer_is_refused(variants):
+    """Scalar variants seed the particle tracer once per work range, with values that name no pixel: the
+    sampler refuses it at load time with one line (it used to fall back to one pixel's samples, so
+    different render seeds could give the same image)."""
+    mi, vs = _use("scalar_rgb")
+    d = mi.cornell_box()
+    d["integrator"] = {"type": "ptracer"}
+    d["sensor"]["film"].update(width=30, height=20)
+    d["sensor"]["sampler"] = {"type": "vcsampler", "sample_count": 1}
+    with pytest.raises(vs.UnboundSamplerError, match="particle tracer .ptracer. is not supported in scalar"):
+        vs.load_dict(d)
+
+
 @pytest.mark.parametrize("block", [4, 3])
 def test_scalar_block_size_of_a_scene_file(variants, position_xml, position_scene, tmp_path, block):
     """An integrator's block_size in a scene file or dict reaches the sampler (Mitsuba seeds the pixels of

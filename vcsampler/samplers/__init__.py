@@ -119,10 +119,13 @@ def bind(scene_or_sensor, block_size: int | None = None):
     """Bind the screen-space samplers of a scene's sensors (or of one sensor) to their films.
 
     ``block_size``: the integrator's ``block_size`` if the scene sets one (scalar variants only; rounded up
-    to a power of two, as Mitsuba does).  Returns the argument.  Raises :class:`SharedSamplerError` when one
-    sampler object serves sensors whose films differ (Mitsuba's loader merges identical ``<sampler>``
-    declarations into one object; :func:`load_file` / :func:`load_dict` then load the scene again without
-    that merging).
+    to a power of two, as Mitsuba does; an integrator object does not tell it, so a scene loaded with
+    Mitsuba's own loader needs it here, :func:`load_file` / :func:`load_dict` read it from the scene).
+    A scene whose integrator is a particle tracer (``ptracer``) numbers its lanes over the whole film
+    (:func:`~vcsampler.samplers.binding.particle_grid`; refused in scalar variants).  Returns the argument.
+    Raises :class:`SharedSamplerError` when one sampler object serves sensors whose films differ
+    (Mitsuba's loader merges identical ``<sampler>`` declarations into one object; :func:`load_file` /
+    :func:`load_dict` then load the scene again without that merging).
     """
     import mitsuba as mi
     if isinstance(scene_or_sensor, mi.Scene):
@@ -131,7 +134,9 @@ def bind(scene_or_sensor, block_size: int | None = None):
         sensors = [scene_or_sensor]
     else:
         raise ValueError(f"bind: expected a mitsuba Scene or Sensor, got {type(scene_or_sensor).__name__}")
-    images = emitters_sample_images(scene_or_sensor) if isinstance(scene_or_sensor, mi.Scene) else None
+    scene = scene_or_sensor if isinstance(scene_or_sensor, mi.Scene) else None
+    images = emitters_sample_images(scene) if scene is not None else None
+    particles = isinstance(scene.integrator(), mi.AdjointIntegrator) if scene is not None else None
     grids = {}
     for sensor in sensors:
         sampler = sensor.sampler()
@@ -146,7 +151,7 @@ def bind(scene_or_sensor, block_size: int | None = None):
     for sensor in sensors:
         sampler = sensor.sampler()
         if is_screen_sampler(sampler):
-            sampler.bind_film(sensor.film(), block_size, images)
+            sampler.bind_film(sensor.film(), block_size, images, particles)
     return scene_or_sensor
 
 

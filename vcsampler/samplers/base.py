@@ -51,6 +51,7 @@ from .binding import (
     decode_scalar_seed,
     film_grid,
     lane_layout,
+    particle_grid,
     rounded_block_size,
 )
 
@@ -262,6 +263,7 @@ class ScreenSampler:
         self._block_size = rounded_block_size(params.block_size) if params.block_size else 0
         #: whether an emitter of the scene the sampler is bound to samples an image (None: no scene)
         self._emitter_images = None
+        self._particles = False
 
     def _seed_pixels(self, lx, ly):
         """Per-lane state from grid pixel coordinates ``lx, ly`` (UInt32 / uint32 arrays)."""
@@ -282,20 +284,29 @@ class ScreenSampler:
         """Rebuild what depends on the bound scene (:meth:`bind_film`'s ``emitter_images``)."""
 
     # ---- binding --------------------------------------------------------------------------------
-    def bind_film(self, film_or_grid, block_size=None, emitter_images=None):
+    def bind_film(self, film_or_grid, block_size=None, emitter_images=None, particles=None):
         """Bind to a Mitsuba film (or a :class:`FilmGrid`); ``block_size``: the integrator's (scalar variants);
-        ``emitter_images``: whether an emitter of the scene samples an image (None: not known -- a sampler
-        bound to a scene before keeps what that scene said).
+        ``emitter_images``: whether an emitter of the scene samples an image; ``particles``: whether the
+        scene's integrator is a particle tracer (lanes numbered over :func:`~.binding.particle_grid`, not the
+        film's pixels; refused in scalar variants, which seed it per work range).  None: not known -- a
+        sampler bound to a scene before keeps what that scene said.
 
         Bound to a film, the sampler keeps a reference to it and re-reads its crop, offset and border at
         every ``seed()``: a film changed after binding (``mi.traverse`` + ``update()``) re-binds itself.
         Raises ``ValueError`` when the sampler's own ``film_width`` / ``film_height`` (/ offsets) properties
         do not describe that film.
         """
+        if particles is not None:
+            if particles and not self._jit:
+                raise UnboundSamplerError(
+                    f"{self.PLUGIN}: the particle tracer (ptracer) is not supported in scalar variants: it seeds "
+                    f"the sampler once per work range, not per pixel; render it in an llvm or cuda variant "
+                    f"(vcsampler.variant()) or with another sampler")
+            self._particles = particles
         if isinstance(film_or_grid, FilmGrid):
             film, grid = None, film_or_grid
         else:
-            film, grid = film_or_grid, film_grid(film_or_grid)
+            film, grid = film_or_grid, self._grid_of(film_or_grid)
             hand = self._props_grid
             if hand is not None and hand != grid:
                 raise ValueError(
@@ -343,11 +354,14 @@ class ScreenSampler:
     def sample_count(self):
         return self._spp
 
+    def _grid_of(self, film) -> FilmGrid:
+        return particle_grid(film) if self._particles else film_grid(film)
+
     def _current_grid(self) -> FilmGrid:
         """The bound grid, re-read from the bound film (which may have changed since binding)."""
         film = getattr(self._tables, "film", None)
         if film is not None:
-            grid = film_grid(film)
+            grid = self._grid_of(film)
             if grid != self._grid:
                 self._grid = grid
                 self._scalar_group = None

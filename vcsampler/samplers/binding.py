@@ -74,6 +74,14 @@ def film_grid(film) -> FilmGrid:
     return FilmGrid(w, h, ox, oy)
 
 
+def particle_grid(film) -> FilmGrid:
+    """The lane grid of a particle tracer (Mitsuba's ``ptracer``, an ``AdjointIntegrator``): it seeds the
+    sampler with ``film.size() * spp`` lanes whatever the crop and border, and its lanes are light paths
+    that splat anywhere on the film, not pixels -- the grid only numbers them, ``spp`` lanes per cell."""
+    size = film.size()
+    return FilmGrid(int(size[0]), int(size[1]), 0, 0)
+
+
 def lane_layout(grid: FilmGrid, wavefront_size: int, sample_count: int) -> int:
     """``spp_per_pass`` of a wavefront of ``wavefront_size`` lanes over ``grid``; raises when it does not fit.
 
