@@ -270,3 +270,32 @@ def test_check_writes_json_with_output(jit_variant, tmp_path, capsys):
     assert main(["check", "--sampler", '{"type": "independent"}', "--spp", "4", "--dims", "2", "--seeds", "4",
                  "-o", str(out)]) in (0, 1)
     assert json.loads(out.read_text())["sampler"] == "independent"
+
+
+def test_an_interrupted_render_is_not_a_result(mi, tmp_path, capsys, monkeypatch):
+    """Ctrl-C: Mitsuba winds a render down and returns the partial image with the integrator's
+    ``should_stop()`` set; ``vcsampler.interrupt.render`` raises KeyboardInterrupt then (a scalar render
+    cancelled from another thread, as Mitsuba's SIGINT handler does), and the command line exits with 130
+    and writes nothing."""
+    import threading
+
+    from vcsampler import interrupt
+    mi.set_variant("scalar_rgb")
+    d = mi.cornell_box()
+    d["sensor"]["film"].update(width=32, height=32)
+    scene = mi.load_dict(d)
+    threading.Timer(0.5, scene.integrator().cancel).start()
+    with pytest.raises(KeyboardInterrupt):
+        interrupt.render(scene, spp=1 << 16)  # minutes if it ran to the end
+    assert np.array(interrupt.render(scene, spp=1)).shape == (32, 32, 3)  # the next render resets the flag
+
+    import vcsampler
+    vcsampler.variant()
+    ok, out = _scene(tmp_path), tmp_path / "o.exr"
+
+    def stopped(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(interrupt, "render", stopped)
+    assert main(["render", str(ok), "-o", str(out)]) == 130
+    assert "vcsampler render: interrupted" in capsys.readouterr().err
+    assert not out.exists() and not list(tmp_path.glob(".o.exr*"))

@@ -139,6 +139,9 @@ def main(argv: list[str] | None = None) -> int:
         message = " ".join(str(exc).split()) if isinstance(exc, ValueError) else _os_error(exc)
         print(f"vcsampler {args.command}: error: {message}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C, also inside a render (vcsampler.interrupt): nothing half-done kept
+        print(f"vcsampler {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 def _os_error(exc: OSError) -> str:

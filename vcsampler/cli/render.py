@@ -110,6 +110,7 @@ def run(args) -> int:
 
     import mitsuba as mi
 
+    from .. import interrupt
     from ..io import atomic_write
     from ..samplers import mitsuba_error
     from ..variants import variant
@@ -120,7 +121,7 @@ def run(args) -> int:
     # has a single thread
     threads = set_threads(args.jobs)
     try:
-        img = mi.render(scene, spp=args.spp, seed=args.seed)
+        img = interrupt.render(scene, spp=args.spp, seed=args.seed)
     except (RuntimeError, ValueError) as exc:  # e.g. a sampler that cannot serve this film or count
         raise ValueError(f"cannot render {str(scene_path)!r}: {mitsuba_error(exc)}") from None
     finally:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import interrupt
 from ..io import as_rgb
 from . import metrics
 
@@ -65,8 +66,8 @@ def aov_integrator():
 
 def render_aovs(scene, spp: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """``(albedo, normal)``, each ``(H, W, 3)`` float32, of ``scene`` at ``spp`` and ``seed``."""
-    import mitsuba as mi
-    a = np.array(mi.render(scene, integrator=aov_integrator(), spp=int(spp), seed=int(seed)), dtype=np.float32)
+    a = np.array(interrupt.render(scene, integrator=aov_integrator(), spp=int(spp), seed=int(seed)),
+                 dtype=np.float32)
     return a[..., 0:3], a[..., 3:6]
 
 

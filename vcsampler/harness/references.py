@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import interrupt
 from ..io import read_rgb_exr, write_rgb_exr, write_text
 from . import entries, metrics
 from .sources import render_threads
@@ -78,7 +79,6 @@ def render_batch(source, sampler: str, spp: int, batches: int, b: int, assets_di
     Each batch renders ``spp // batches`` samples per pixel (rounded up by the sampler as it likes:
     ``meta["spp_per_batch"]`` is the count really used) with seed ``REFERENCE_SEED + b``.
     """
-    import mitsuba as mi
     if batches < 2:
         raise ValueError(f"reference batches must be >= 2 (to estimate the reference's error), got {batches}")
     per = max(1, int(spp) // batches)
@@ -86,7 +86,7 @@ def render_batch(source, sampler: str, spp: int, batches: int, b: int, assets_di
     used = int(scene.sensors()[0].sampler().sample_count())
     t0 = time.perf_counter()
     with render_threads():
-        img = np.array(mi.render(scene, spp=used, seed=REFERENCE_SEED + b), dtype=np.float32)[..., :3]
+        img = np.array(interrupt.render(scene, spp=used, seed=REFERENCE_SEED + b), dtype=np.float32)[..., :3]
     return img, {"spp_per_batch": used, "render_s": time.perf_counter() - t0}
 
 

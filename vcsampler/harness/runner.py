@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import samplers
+from .. import interrupt, samplers
 from ..io import atomic_write, file_lock
 from ..variants import variant
 from . import denoise, entries, metrics, references, scenes, sources
@@ -246,11 +246,10 @@ def render_task(cache: str, source, ref: str, entry: str, tag: str, dn: str, spp
 
 
 def _render_seeds(cache, source, ref, entry, tag, dn, used, todo, requested, ref_img, sc, w, h) -> None:
-    import mitsuba as mi
     periods = periods_of(min(w, h))
     for seed in todo:
         t0 = time.perf_counter()
-        img = np.array(mi.render(sc, spp=used, seed=int(seed)), dtype=np.float32)[..., :3]
+        img = np.array(interrupt.render(sc, spp=used, seed=int(seed)), dtype=np.float32)[..., :3]
         elapsed = time.perf_counter() - t0
         rec = {"scene": source.label, "sampler": entry, "spp": used, "spp_requested": list(requested),
                "seed": int(seed), "size": w if w == h else f"{w}x{h}", "time_s": elapsed, "code": tag}
