@@ -280,17 +280,18 @@ def test_an_interrupted_render_is_not_a_result(mi, tmp_path, capsys, monkeypatch
     import threading
 
     from vcsampler import interrupt
-    mi.set_variant("scalar_rgb")
-    d = mi.cornell_box()
-    d["sensor"]["film"].update(width=32, height=32)
-    scene = mi.load_dict(d)
-    threading.Timer(0.5, scene.integrator().cancel).start()
-    with pytest.raises(KeyboardInterrupt):
-        interrupt.render(scene, spp=1 << 16)  # minutes if it ran to the end
-    assert np.array(interrupt.render(scene, spp=1)).shape == (32, 32, 3)  # the next render resets the flag
-
-    import vcsampler
-    vcsampler.variant()
+    previous = mi.variant()
+    try:
+        mi.set_variant("scalar_rgb")
+        d = mi.cornell_box()
+        d["sensor"]["film"].update(width=32, height=32)
+        scene = mi.load_dict(d)
+        threading.Timer(0.5, scene.integrator().cancel).start()
+        with pytest.raises(KeyboardInterrupt):
+            interrupt.render(scene, spp=1 << 16)  # minutes if it ran to the end
+        assert np.array(interrupt.render(scene, spp=1)).shape == (32, 32, 3)  # the next render resets the flag
+    finally:
+        mi.set_variant(previous)
     ok, out = _scene(tmp_path), tmp_path / "o.exr"
 
     def stopped(*args, **kwargs):

@@ -118,6 +118,29 @@ def test_loaded_file_scene_has_the_harness_sampler_and_film(mi):
     assert all(Path(f).is_absolute() for f in fs.files)
 
 
+@needs_examples
+def test_scalar_renders_of_any_film_take_every_seed(mi):
+    """In scalar variants the harness lowers the integrator's block size to a power of two that tiles the
+    rendered film (64x48: 16; a 12x10 crop: 2), so the screen-space samplers take every render seed
+    there (Mitsuba's default 32 left blocks past the film: seed 1 was refused); the built-in scenes too."""
+    from vcsampler.samplers.binding import tiling_block_size
+    assert (tiling_block_size(64, 48), tiling_block_size(65, 33), tiling_block_size(64, 64, 8)) == (16, 1, 8)
+    previous = mi.variant()
+    try:
+        mi.set_variant("scalar_rgb")
+        assert sources.scalar_block_size((64, 48)) == 16 and sources.scalar_block_size((12, 10), 3) == 2
+        fs = sources.prepare_file(sources.SceneSpec(str(SCENES / "textured_torus.xml"), film=(24, 16),
+                                                    crop=(4, 2, 12, 10)), 64, "scalar_rgb")
+        sc = fs.load({"type": "vcsampler", "sample_count": 2})
+        imgs = [np.array(mi.render(sc, spp=2, seed=s)) for s in (0, 1)]
+        assert imgs[0].shape == (10, 12, 3) and not np.array_equal(imgs[0], imgs[1])
+        box = sources.BuiltinScene("cornell", 24, "scalar_rgb").load({"type": "vcsampler", "sample_count": 2}, None)
+        assert np.isfinite(np.array(mi.render(box, spp=2, seed=3))).all()
+    finally:
+        mi.set_variant(previous)
+    assert sources.scalar_block_size((64, 48)) is None  # JIT variants: left as it is
+
+
 @pytest.mark.parametrize("body, message", [
     ('<integrator type="path"/><shape type="sphere"/>', "no <sensor>"),
     (SENSOR + '<shape type="sphere"/>', "no <integrator>"),

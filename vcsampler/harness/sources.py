@@ -126,6 +126,9 @@ class BuiltinScene:
 
     def load(self, sampler: dict, assets_dir):
         d = scenes.scene_dict(self.name, self.size, sampler, assets_dir)
+        block = scalar_block_size(self.resolution)
+        if block is not None:
+            d["integrator"]["block_size"] = block
         with load_threads(_has_envmap(d)):
             return entries.load_scene(d)
 
@@ -182,6 +185,7 @@ class FileScene:
             state, config, nodes = _parse(self.path, self.params)
             _absolute_paths(state, Path(self.path).parent)
             _set_film(state.nodes[nodes["film"]], self.film, self.crop)
+            _set_scalar_blocks(state, self.resolution)
             _set_sampler(state, nodes, sampler)
         with load_threads(any(_needs_threads(n.props) for n in state.nodes)):
             return _instantiate(state, config, self.path)
@@ -337,6 +341,35 @@ def _set_sampler(state, nodes, sampler: dict) -> None:
     sensor = state.nodes[nodes["sensor"]].props
     key = next(k for k in (f"_arg_{i}_sampler" for i in range(len(sensor.keys()) + 1)) if k not in sensor)
     sensor[key] = mi.Properties.ResolvedReference(len(state.nodes) - 1)
+
+
+def scalar_block_size(resolution, block_size=None):
+    """The integrator ``block_size`` the harness renders with in scalar variants (None elsewhere): the given
+    one (or Mitsuba's default, 32) lowered to a power of two that tiles the rendered ``(width, height)``,
+    so that every render seed names pixels of the film (the screen-space samplers' scalar seeding,
+    :func:`vcsampler.samplers.binding.decode_scalar_seed`).  The block size changes the order in which
+    Mitsuba renders the pixels (and the random numbers of samplers it seeds per block, such as
+    ``independent``), not the distribution of any image."""
+    import drjit as dr
+    import mitsuba as mi
+
+    from ..samplers.binding import DEFAULT_BLOCK_SIZE, rounded_block_size, tiling_block_size
+    if dr.is_jit_v(mi.Float):
+        return None
+    start = rounded_block_size(block_size) if block_size else DEFAULT_BLOCK_SIZE
+    return tiling_block_size(int(resolution[0]), int(resolution[1]), start)
+
+
+def _set_scalar_blocks(state, resolution) -> None:
+    import mitsuba as mi
+
+    from ..samplers import parsed_block_size
+    block = scalar_block_size(resolution, parsed_block_size(state))
+    if block is None:
+        return
+    for node in state.nodes:
+        if node.type == mi.ObjectType.Integrator:
+            node.props["block_size"] = block
 
 
 def _instantiate(state, config, path):

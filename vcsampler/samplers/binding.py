@@ -120,6 +120,16 @@ def auto_block_size(width: int, height: int, threads: int) -> int:
     return b
 
 
+def tiling_block_size(width: int, height: int, block_size: int = DEFAULT_BLOCK_SIZE) -> int:
+    """The largest power of two ``<= block_size`` that divides both ``width`` and ``height``: the blocks of a
+    scalar render then tile the film, which multi-seed and multi-pass scalar renders with the screen-space
+    samplers need (:func:`decode_scalar_seed`)."""
+    b = 1
+    while b * 2 <= block_size and width % (b * 2) == 0 and height % (b * 2) == 0:
+        b *= 2
+    return b
+
+
 @lru_cache(maxsize=64)
 def spiral_blocks(width: int, height: int, block_size: int) -> tuple[tuple[int, int], ...]:
     """Block positions (in blocks) in the order of Mitsuba's ``Spiral`` (Adam Arbree's spiral).
