@@ -3,6 +3,7 @@ bad-input rule: one line ``vcsampler VERB: error: ...`` naming the parameter, ex
 before any long work, nothing written."""
 import argparse
 import json
+import re
 import subprocess
 import sys
 
@@ -146,7 +147,7 @@ def test_render_refuses_bad_scenes(mi, tmp_path, capsys):
     assert "has no <integrator>" in _error_line(capsys, "render")
     zero = _scene(tmp_path, "zero.xml", sampler="vcsampler", spp=0)
     assert main(["render", str(zero), "-o", str(tmp_path / "o.exr")]) == 2
-    assert "vcsampler: property 'sample_count' must be an integer in [1, 2**31), got 0" in _error_line(capsys, "render")
+    assert "vcsampler: property 'sample_count' must be an integer in [1, 2**20], got 0" in _error_line(capsys, "render")
     net = _scene(tmp_path, "net.xml", sampler="vcsampler", spp=3).read_text().replace(
         '<integer name="sample_count"', '<string name="pattern" value="net"/><integer name="sample_count"')
     (tmp_path / "net.xml").write_text(net)
@@ -211,12 +212,62 @@ def test_render_one_thread_writes_openexr(tmp_path):
     assert out.stat().st_size > 0
 
 
+def test_eval_leaves_out_a_default_entry_that_cannot_render_a_count():
+    """Without --samplers, an entry that does not load at one of the counts asked for (the net at 3 spp) is
+    left out and named (it aborted the run with a traceback in one line)."""
+    from vcsampler.cli.evaluate import config_from_args
+    parser, _ = build_parser()
+    args = parser.parse_args(["eval", "-o", "unused", "--spp", "1,3,4", "--scenes", "cornell"])
+    cfg = config_from_args(args)
+    assert "vcsampler:pattern=net" not in cfg.samplers and "vcsampler" in cfg.samplers
+    (why,) = [m for m in cfg.extra["missing_samplers"] if m.startswith("vcsampler:pattern=net")]
+    assert "at 3 spp: vcsampler: pattern 'net' needs a power-of-two sample_count" in why
+
+
+def test_render_with_aovs(mi, tmp_path, capsys):
+    """An integrator with AOVs: an 8-bit or other non-EXR output is refused before rendering; an EXR file
+    keeps the channels with their names (the film's bitmap, not numbered channels)."""
+    scene = _scene(tmp_path, integrator='<integrator type="aov"><string name="aovs" value="dd:depth,nn:sh_normal"/>'
+                                        '</integrator>')
+    out = tmp_path / "a.png"
+    assert main(["render", str(scene), "-o", str(out)]) == 2
+    assert "writes 4 AOV channels (dd.T, nn.X, nn.Y, nn.Z), which only an .exr file keeps" in \
+        _error_line(capsys, "render")
+    assert not out.exists()
+    exr = tmp_path / "a.exr"
+    assert main(["render", str(scene), "-o", str(exr)]) == 0
+    names = [f.name for f in mi.Bitmap(str(exr)).struct_()]
+    assert {"dd.T", "nn.X", "nn.Y", "nn.Z"} <= set(names), names
+
+
+def test_sample_counts_are_bounded(mi, vs):
+    """The screen-space samplers' per-count tables grow with the count: counts above 2**20 are refused
+    with one line before any table is made (2**31 - 1 asked for 16 GiB), the net's power of two first."""
+    for name, opts, spp, needle in (("vcsampler", {}, 2 ** 20 + 1, "in [1, 2**20]"),
+                                    ("vcsampler", {"pattern": "net"}, 2 ** 20 - 1, "power-of-two"),
+                                    ("zsobol", {}, 2 ** 31 - 1, "in [1, 2**20]")):
+        with pytest.raises(Exception, match=re.escape(needle)):
+            mi.load_dict({"type": name, "sample_count": spp, **opts})
+    s = mi.load_dict({"type": "vcsampler", "sample_count": 4})
+    with pytest.raises(ValueError, match=re.escape("sample_count must be an integer in [1, 2**20]")):
+        s.set_sample_count(2 ** 31 - 1)
+    assert s.sample_count() == 4
+
+
 def test_eval_and_check_refuse_unknown_patterns_before_any_work(mi, tmp_path, capsys):
     out = tmp_path / "ev"
     assert main(["eval", "-o", str(out), "--samplers", "vcsampler:pattern=halton", "--quick"]) == 2
     assert "--samplers" in (line := _error_line(capsys, "eval")) and "'pattern' must be one of" in line
     assert main(["eval", "-o", str(out), "--samplers", "vcsampler:pattern=net", "--spp", "3"]) == 2
-    assert "power-of-two" in _error_line(capsys, "eval")
+    line = _error_line(capsys, "eval")
+    assert "power-of-two" in line and "at 3 spp" in line and "Traceback" not in line
+    for spp, needle in (("-4", "spp must be integers in [1, 65536]"), ("4,4", "spp must not repeat a count")):
+        assert main(["eval", "-o", str(out), "--samplers", "independent", "--spp", spp]) == 2
+        assert needle in _error_line(capsys, "eval"), spp
+    aov = _scene(tmp_path, "aov.xml", integrator='<integrator type="aov"><string name="aovs" value="dd:depth"/>'
+                                                 '</integrator>')
+    assert main(["eval", "-o", str(out), "--scene", str(aov), "--samplers", "independent", "--quick"]) == 2
+    assert "its integrator 'aov' writes channels other than radiance" in _error_line(capsys, "eval")
     assert main(["eval", "--samplers", "independent"]) == 2
     assert "-o/--output" in _error_line(capsys, "eval")
     (tmp_path / "taken").write_text("")

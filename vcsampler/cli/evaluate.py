@@ -113,6 +113,7 @@ def config_from_args(args):
     specs = tuple(sources.SceneSpec(path=f, params=defines, film=film, crop=tuple(args.crop) if args.crop else None,
                                     reference=refs[i] if refs else None) for i, f in enumerate(files))
     spp = tuple(_int_list(args.spp)) if args.spp else tuple(base["spp"])
+    runner.check_spp(spp)  # before the samplers are asked about these counts
     avail = entries.available_plugins()
     if args.samplers:
         try:
@@ -132,11 +133,12 @@ def config_from_args(args):
         missing = [f"{n} (plugin not registered)" for n in entries.BUILTIN + entries.PEERS if n not in avail]
         samplers = []
         for e in entries.default_entries(avail):
-            try:  # an entry that does not load (e.g. a broken plugin) is left out and named in the report
-                runner.used_counts(e, (1, 4))
+            try:  # an entry that does not load at every count asked for (a broken plugin, a net at 3 spp)
+                runner.used_counts(e, spp)  # is left out and named in the report
                 samplers.append(e)
             except ValueError as exc:
-                missing.append(f"{e} (does not load: {str(exc).splitlines()[-1][:160]})")
+                why = str(exc).partition(" does not load in Mitsuba ")[2].strip() or str(exc)
+                missing.append(f"{e} (does not load {why[:200]})")
         samplers = tuple(samplers)
     ref_sampler = entries.REFERENCE_SAMPLER
     if args.ref_sampler:

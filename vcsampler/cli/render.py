@@ -117,6 +117,10 @@ def run(args) -> int:
     variant(args.variant)
     scene = load_scene(scene_path, args.sampler)
     _check_spp(scene, args.spp)
+    aovs = list(scene.integrator().aov_names())
+    if aovs and out.suffix.lower() != ".exr":
+        raise ValueError(f"-o/--output: the integrator writes {len(aovs)} AOV channels ({', '.join(aovs[:6])}"
+                         f"{', ...' if len(aovs) > 6 else ''}), which only an .exr file keeps; got {str(out)!r}")
     # -j applies to the render only: Mitsuba's OpenEXR reader (an envmap) and writer hang when Dr.Jit
     # has a single thread
     threads = set_threads(args.jobs)
@@ -126,7 +130,8 @@ def run(args) -> int:
         raise ValueError(f"cannot render {str(scene_path)!r}: {mitsuba_error(exc)}") from None
     finally:
         set_threads(threads)
-    bitmap = mi.Bitmap(img)
+    # with AOVs the film's bitmap, whose channels carry their names (mi.Bitmap(img) numbers them)
+    bitmap = scene.sensors()[0].film().bitmap() if aovs else mi.Bitmap(img)
     if out.suffix.lower() not in LINEAR_SUFFIXES:  # 8-bit formats: sRGB
         bitmap = bitmap.convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.UInt8, srgb_gamma=True)
     atomic_write(out, lambda tmp: bitmap.write(str(tmp)))  # synchronous (write_bitmap is async)

@@ -105,8 +105,7 @@ class EvalConfig:
         entries.parse_entry(self.ref_sampler)
         if len(set(self.samplers)) != len(self.samplers):
             raise ValueError(f"samplers must not repeat an entry, got {list(self.samplers)}")
-        if not self.spp or any((not isinstance(n, int)) or n < 1 or n > MAX_SPP for n in self.spp):
-            raise ValueError(f"spp must be integers in [1, {MAX_SPP}], got {list(self.spp)}")
+        check_spp(self.spp)
         if not isinstance(self.seeds, int) or not 1 <= self.seeds <= 1000:
             raise ValueError(f"seeds must be an integer in [1, 1000], got {self.seeds!r}")
         scenes.check_size(self.size)
@@ -328,6 +327,14 @@ def executor(cfg: EvalConfig):
 # --------------------------------------------------------------------------------------------------
 # planning and running
 
+def check_spp(spp) -> None:
+    """Raise ValueError unless ``spp`` is a non-empty sequence of distinct integers in ``[1, MAX_SPP]``."""
+    if not spp or any((not isinstance(n, int)) or n < 1 or n > MAX_SPP for n in spp):
+        raise ValueError(f"spp must be integers in [1, {MAX_SPP}], got {list(spp)}")
+    if len(set(spp)) != len(spp):
+        raise ValueError(f"spp must not repeat a count, got {list(spp)}")
+
+
 def used_counts(entry: str, spp_list) -> dict:
     """``{real count: [requested counts]}`` for ``entry`` (asks the sampler plugin itself)."""
     import mitsuba as mi
@@ -342,7 +349,8 @@ def used_counts(entry: str, spp_list) -> dict:
                 s = mi.load_dict({"type": name, "sample_count": int(n), **opts})
                 used = int(s.sample_count())
             except Exception as exc:
-                raise ValueError(f"sampler entry {entry!r} does not load in Mitsuba ({exc})") from None
+                raise ValueError(f"sampler entry {entry!r} does not load in Mitsuba at {int(n)} spp: "
+                                 f"{samplers.mitsuba_error(exc)}") from None
             out.setdefault(used, []).append(int(n))
     finally:
         logger.set_log_level(level)

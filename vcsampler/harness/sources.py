@@ -419,6 +419,20 @@ def _check_crop(crop, film) -> tuple | None:
     return x, y, w, h
 
 
+#: integrators whose image is not (only) radiance: AOVs, moments, Stokes components
+AOV_INTEGRATORS = ("aov", "moment", "stokes")
+
+
+def _check_radiance(state, path) -> None:
+    """The harness measures the luminance of a radiance image: refuse integrators that write other channels."""
+    import mitsuba as mi
+    for node in state.nodes:
+        if node.type == mi.ObjectType.Integrator and node.props.plugin_name() in AOV_INTEGRATORS:
+            raise ValueError(f"scene file {path}: its integrator {node.props.plugin_name()!r} writes channels "
+                             f"other than radiance (AOVs), which the harness cannot measure; give the scene a "
+                             f"radiance integrator (path, direct, volpath, ...; for 'aov', the one it nests)")
+
+
 def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = None) -> FileScene:
     """Check the scene file of ``spec`` and hash what it depends on (one clear ValueError otherwise).
 
@@ -430,6 +444,7 @@ def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = N
         raise FileNotFoundError(f"--scene: scene file {str(path)!r} does not exist")
     path = path.resolve()
     state, _, nodes = _parse(str(path), tuple(spec.params))
+    _check_radiance(state, path)
     loaded = _loaded_files(state, path)
     if spec.film is not None:
         w, h = (scenes.check_size(int(v)) for v in spec.film)

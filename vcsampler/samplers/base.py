@@ -150,9 +150,14 @@ def _scalar_tile(block: int, spp: int) -> int:
     return t
 
 
+#: the largest sample count per pixel of the screen-space samplers (their per-count tables, made when the
+#: count is set, grow with it: 2**31 asked for 16 GiB; at 2**20 they take about 20 MB and a second)
+MAX_SAMPLE_COUNT = 2 ** 20
+
+
 def check_sample_count(spp, name: str = "sample_count") -> int:
-    if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or not 1 <= spp < 2 ** 31:
-        raise ValueError(f"{name} must be an integer in [1, 2**31), got {spp!r}")
+    if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or not 1 <= spp <= MAX_SAMPLE_COUNT:
+        raise ValueError(f"{name} must be an integer in [1, 2**20], got {spp!r}")
     return int(spp)
 
 

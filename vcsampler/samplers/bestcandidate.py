@@ -7,7 +7,7 @@
    - default
    - meaning
  * - ``sample_count``
-   - int >= 1
+   - int in [1, 2**20]
    - 4
    - samples per pixel (the points per best-candidate set)
  * - ``seed``

@@ -7,7 +7,7 @@
    - default
    - meaning
  * - ``sample_count``
-   - int >= 1
+   - int in [1, 2**20]
    - 4
    - samples per pixel (any count; ``net`` needs a power of two)
  * - ``seed``
@@ -506,11 +506,11 @@ class Values:
         if optimized is not None and optimized.values_1d is not None:
             m = optimized.side
             self.rotation_1d = MaskRotation(ops, rotation_table(np.asarray(optimized.values_1d[0])), m, m)
+        if pattern is Pattern.NET and n & (n - 1):  # before any table of n entries is made
+            raise ValueError(f"vcsampler: pattern 'net' needs a power-of-two sample_count, got {n} "
+                             f"(use pattern 'lattice')")
         self.lattice = ops.table(patterns.lattice_1d(n))
         if pattern is Pattern.NET:
-            if n & (n - 1):
-                raise ValueError(f"vcsampler: pattern 'net' needs a power-of-two sample_count, got {n} "
-                                 f"(use pattern 'lattice')")
             base, self.basis = sobol_02(n), None
         else:
             base, self.basis = patterns.rank1_lattice(n)

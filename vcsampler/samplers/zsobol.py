@@ -7,7 +7,7 @@
    - default
    - meaning
  * - ``sample_count``
-   - int >= 1
+   - int in [1, 2**20]
    - 4
    - samples per pixel, rounded up to a power of two (as in pbrt-v4)
  * - ``seed``
