@@ -261,6 +261,9 @@ def test_eval_and_check_refuse_unknown_patterns_before_any_work(mi, tmp_path, ca
     assert main(["eval", "-o", str(out), "--samplers", "vcsampler:pattern=net", "--spp", "3"]) == 2
     line = _error_line(capsys, "eval")
     assert "power-of-two" in line and "at 3 spp" in line and "Traceback" not in line
+    assert main(["eval", "-o", str(out), "--samplers", "independent", "--ref-sampler", "vcsampler:pattern=net",
+                 "--ref-spp", "24"]) == 2
+    assert "at 6 spp" in (line := _error_line(capsys, "eval")) and "one batch of --ref-spp 24" in line
     for spp, needle in (("-4", "spp must be integers in [1, 65536]"), ("4,4", "spp must not repeat a count")):
         assert main(["eval", "-o", str(out), "--samplers", "independent", "--spp", spp]) == 2
         assert needle in _error_line(capsys, "eval"), spp

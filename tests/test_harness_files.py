@@ -150,6 +150,8 @@ def test_scalar_renders_of_any_film_take_every_seed(mi):
     ('<integrator type="path"/>' + SENSOR + '<shape type="ply"><string name="filename" value="nope.ply"/></shape>',
      "nope.ply"),
     ('<integrator type="path"/>' + SENSOR + '<shape type="sphere">', "Parsing of XML file"),
+    ('<integrator type="path"/>' + SENSOR + '<shape type="sphere"><float name="radiuss" value="1"/></shape>',
+     'Found 1 unreferenced property in shape plugin of type "sphere": - float "radiuss": 1'),
 ])
 def test_cli_rejects_a_broken_scene_file_in_one_line(mi_variant, tmp_path, capsys, body, message):
     from vcsampler.cli import main

@@ -149,14 +149,22 @@ def config_from_args(args):
         if entries.plugin_name(ref_sampler) not in avail:
             raise ValueError(f"--ref-sampler: plugin {entries.plugin_name(ref_sampler)!r} is not available "
                              f"(available: {', '.join(sorted(avail))})")
+    ref_spp = args.ref_spp if args.ref_spp is not None else base["ref_spp"]
+    ref_batches = args.ref_batches if args.ref_batches is not None else references.DEFAULT_BATCHES
+    if isinstance(ref_spp, int) and isinstance(ref_batches, int) and ref_spp >= 1 and ref_batches >= 2:
+        per = max(1, ref_spp // ref_batches)
+        try:  # its options and the count of one batch, checked by the plugin before any work
+            runner.used_counts(ref_sampler, (per,))
+        except ValueError as exc:
+            raise ValueError(f"--ref-sampler: {exc} (one batch of --ref-spp {ref_spp} / --ref-batches "
+                             f"{ref_batches})") from None
     jobs = args.jobs if args.jobs is not None else max(1, min(4, os.cpu_count() or 1))
     cache = args.cache or str(Path(args.output) / "cache")
     cfg = runner.EvalConfig(
         scenes=sc, scene_files=specs, samplers=samplers,
         spp=spp,
         seeds=args.seeds if args.seeds is not None else base["seeds"],
-        size=size, ref_spp=args.ref_spp if args.ref_spp is not None else base["ref_spp"],
-        ref_batches=args.ref_batches if args.ref_batches is not None else references.DEFAULT_BATCHES,
+        size=size, ref_spp=ref_spp, ref_batches=ref_batches,
         ref_sampler=ref_sampler, out=str(args.output), cache=cache, jobs=jobs, quick=bool(args.quick),
         progress=not args.no_progress,
         extra={"missing_samplers": missing, "denoise_off": bool(args.no_denoise)},

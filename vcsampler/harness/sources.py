@@ -207,7 +207,9 @@ def _mi_message(exc) -> str:
     """Mitsuba's error text without its ``[file.cpp:123]`` prefixes, on one line."""
     lines = [_MI_LOCATION.sub("", ln).strip() for ln in str(exc).splitlines()]
     lines = [ln for ln in lines if ln and not ln.startswith("- $")] or [str(exc)]
-    text = lines[-1]
+    # a message and its list ("Found 1 unreferenced property in ...:", "- float "fovv": 45") read as one line
+    first = next((i for i, ln in enumerate(lines) if ln.startswith("- ")), len(lines))
+    text = " ".join(lines[max(0, first - 1):]) if first < len(lines) else lines[-1]
     unused = re.findall(r"- \$(\S+)", str(exc))
     if unused:
         text = f"unused parameters {', '.join(unused)} (-D must name a $parameter of the file)"
@@ -462,9 +464,18 @@ def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = N
         digest.update(f"{f.relative_to(path.parent) if f.is_relative_to(path.parent) else f}\n".encode())
         digest.update(hashlib.sha256(f.read_bytes()).digest())
     ref = str(Path(spec.reference).resolve()) if spec.reference else None
-    return FileScene(label=label or _LABEL.sub("_", path.stem), path=str(path), params=tuple(spec.params),
-                     film=(w, h), crop=crop, variant=variant, digest=digest.hexdigest(),
-                     files=tuple(str(f) for f in files), reference=ref)
+    scene = FileScene(label=label or _LABEL.sub("_", path.stem), path=str(path), params=tuple(spec.params),
+                      film=(w, h), crop=crop, variant=variant, digest=digest.hexdigest(),
+                      files=tuple(str(f) for f in files), reference=ref)
+    if scene.key not in _INSTANTIATED:  # what only instantiation finds (a mistyped property), before any work
+        scene.load({"type": "independent", "sample_count": 1})
+        _INSTANTIATED.add(scene.key)
+    return scene
+
+
+#: keys of the scene files :func:`prepare_file` has instantiated once in this process (the same file and
+#: parameters are prepared again by each step of a run)
+_INSTANTIATED: set = set()
 
 
 def unique_labels(names: list[str], taken=()) -> list[str]:
