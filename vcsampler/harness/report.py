@@ -458,10 +458,14 @@ def _resolution(data, scene, cfg) -> str:
 
 def _header(data, cfg, samplers, records) -> list[str]:
     scenes_txt = ", ".join(f"{s} ({_resolution(data, s, cfg)} px)" for s in cfg["scenes"])
+    per = max(1, int(cfg["ref_spp"]) // int(cfg["ref_batches"]))  # what references.render_batch renders
+    ref_txt = f"{per * int(cfg['ref_batches'])} spp" + (
+        f" ({cfg['ref_batches']} batches of {per}: {cfg['ref_spp']} asked)" if per * int(cfg["ref_batches"])
+        != int(cfg["ref_spp"]) else "")
     out = ["# vcsampler evaluation report\n",
            f"Scenes {scenes_txt}; samplers "
            f"{', '.join(f'`{s}`' for s in samplers)}; requested spp {list(cfg['spp'])}; "
-           f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); rendered references {cfg['ref_spp']} spp "
+           f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); rendered references {ref_txt} "
            f"(`{cfg.get('ref_sampler', 'multijitter')}`, {cfg['ref_batches']} batches)"
            + (f"; Mitsuba variant `{cfg['variant']}`" if cfg.get("variant") else "")
            + f"{' -- quick mode' if cfg.get('quick') else ''}."]
