@@ -198,6 +198,10 @@ def test_verdict_and_criteria_logic():
     assert geo[("s", "ldsampler")]["factor"] == pytest.approx(5.0) and geo[("s", "ldsampler")]["counts"] == 3
     # a tie within the interval counts as not above
     assert report._not_above((1.05, 0.1), (1.0, 0.1)) and not report._not_above((1.5, 0.1), (1.0, 0.1))
+    # and the table says which: strictly lowest, or a tie
+    assert [report._met_low({"met": m, "lowest": lo}) for m, lo in ((True, True), (True, False), (False, False))] \
+        == ["yes", "yes (tie)", "**no**"]
+    assert all(report._met_low(r) == "yes" for r in blur)
     rank = {r["sampler"]: r for r in report.ranking(summ, cfg, ["independent", "vcsampler", "stratified"])}
     assert rank["independent"]["blur_low"] == pytest.approx(1.0)
     # vcsampler's blurred MSE is 0.05 x independent's at every count; all are ranked on the points

@@ -141,7 +141,7 @@ def verdict(summary, config, samplers) -> list[dict]:
 CRITERIA = {
     "blur_low": "lowest blurred MSE (σ = 1 px) of all samplers at every count 1-16 it renders, against each "
                 "other sampler at the counts that sampler really renders (a tie within the 95 % interval "
-                "of the difference counts)",
+                "of the difference counts: `yes (tie)`)",
     "blur_geomean": "geometric mean, over the counts 1-16 both render, of the other's blurred MSE over ours "
                     "at least 1.25 for `zsobol` and for `ldsampler`",
     "mse_4up": "plain MSE at every count >= 4 not above `ldsampler`'s or `stratified`'s where they render "
@@ -525,6 +525,13 @@ def _verdict_section(cfg, summary, samplers) -> list[str]:
     return out
 
 
+def _met_low(r) -> str:
+    """``yes`` when strictly lowest, ``yes (tie)`` when another sampler is lower within the interval."""
+    if not r["met"]:
+        return "**no**"
+    return "yes" if r["lowest"] else "yes (tie)"
+
+
 def _criteria_section(cfg, summary, samplers) -> list[str]:
     rows = criteria(summary, cfg, samplers)
     out = ["\n## The dither-array sampler against the others: blurred MSE at 1-16 spp, MSE at >= 4 spp\n"]
@@ -536,7 +543,7 @@ def _criteria_section(cfg, summary, samplers) -> list[str]:
     for r in (r for r in rows if r["criterion"] == "blur_low"):
         out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} ± {_g(r['ci'], 2)} | "
                    f"{r['best_other']} | {_g(r['best_other_value'])} | {_g(r['independent_ratio'])} | "
-                   f"{_g(r['zsobol_ratio'])} | {'yes' if r['met'] else '**no**'} |")
+                   f"{_g(r['zsobol_ratio'])} | {_met_low(r)} |")
     out += [f"\nAdvantage in blurred MSE: {CRITERIA['blur_geomean']}.\n",
             "| sampler | scene | " + " | ".join(f"{p} / ours (counts)" for p in GEOMEAN_PEERS) + " | met |",
             "|---|---|" + "---|" * len(GEOMEAN_PEERS) + "---|"]
