@@ -354,3 +354,18 @@ def test_an_interrupted_render_is_not_a_result(mi, tmp_path, capsys, monkeypatch
     assert main(["render", str(ok), "-o", str(out)]) == 130
     assert "vcsampler render: interrupted" in capsys.readouterr().err
     assert not out.exists() and not list(tmp_path.glob(".o.exr*"))
+
+
+def test_render_takes_scene_parameters(mi, tmp_path, capsys):
+    """-D KEY=VALUE sets a $KEY of the scene file, with and without --sampler; an unused one is refused."""
+    p = tmp_path / "param.xml"
+    p.write_text(SCENE.format(integrator='<integrator type="path"/>', sampler="independent", spp=2)
+                 .replace('name="width" value="16"', 'name="width" value="$w"'))
+    for extra in ([], ["--sampler", "vcsampler"]):
+        out = tmp_path / "p.exr"
+        assert main(["render", str(p), "-D", "w=20", "-o", str(out), *extra]) == 0, extra
+        assert np.array(mi.Bitmap(str(out))).shape[:2] == (12, 20)
+        assert main(["render", str(p), "-D", "w=20", "-D", "nope=1", "-o", str(out), *extra]) == 2
+        assert "nope" in _error_line(capsys, "render")
+    assert main(["render", str(p), "-D", "=3"]) == 2
+    assert "-D must be key=value" in _error_line(capsys, "render")

@@ -37,6 +37,8 @@ def add_arguments(parser) -> None:
                              f"e.g. vcsampler:pattern=net (plugins: {', '.join((*PLUGINS, *BUILTIN))})")
     parser.add_argument("--spp", type=int, default=0, help="samples per pixel (default: 0, the scene's)")
     parser.add_argument("--seed", type=int, default=0, help="render seed")
+    parser.add_argument("-D", dest="defines", action="append", default=[], metavar="KEY=VALUE",
+                        help="a $KEY parameter of the scene file, as mitsuba -D (repeatable)")
     add_output(parser, "output image: .exr, .hdr, .pfm (linear) or .png, .jpg (sRGB) (default: SCENE with .exr)")
     add_variant(parser)
     add_jobs(parser, "render threads (default: one per core)")
@@ -54,6 +56,8 @@ def _check_args(args) -> tuple[Path, Path]:
     if not 0 <= args.seed < 2 ** 32:
         raise ValueError(f"--seed must be an integer in [0, 2**32), got {args.seed}")
     check_jobs(args.jobs)
+    from ..harness.sources import parse_define
+    args.params = tuple(parse_define(d) for d in args.defines)
     if args.sampler is not None:
         try:
             parse_sampler(args.sampler)
@@ -63,12 +67,13 @@ def _check_args(args) -> tuple[Path, Path]:
     return scene_path, check_output(out, "-o/--output", IMAGE_SUFFIXES)
 
 
-def load_scene(scene_path: Path, sampler=None):
+def load_scene(scene_path: Path, sampler=None, params=()):
     """The scene of ``scene_path``, loaded on one thread with the plugins registered and bound; with
     ``sampler`` (a spec, :mod:`vcsampler.samplers.spec`) its first sensor's sampler replaced, keeping the
     old one's ``sample_count`` and ``seed`` -- through Mitsuba's own parser, as the harness loads a file
     (includes, comments and shared samplers as Mitsuba reads them).  ``ValueError`` with Mitsuba's reason
-    when it cannot load, has no integrator or no sensor."""
+    when it cannot load, has no integrator or no sensor.  ``params``: ``((key, value), ...)`` for the file's
+    ``$key`` parameters."""
     import mitsuba as mi
 
     from .. import samplers
@@ -78,12 +83,12 @@ def load_scene(scene_path: Path, sampler=None):
         from ..samplers.spec import parse_sampler
         name, opts = parse_sampler(sampler)
         try:
-            scene = load_with_sampler(scene_path, {"type": name, **opts}, SAMPLER_KEEP)
+            scene = load_with_sampler(scene_path, {"type": name, **opts}, SAMPLER_KEEP, params)
         except ValueError as exc:
             raise ValueError(f"cannot load {str(scene_path)!r}: {exc}") from None
     else:
         try:
-            scene = samplers.load_file(scene_path, parallel=False)
+            scene = samplers.load_file(scene_path, parallel=False, **dict(params))
         except RuntimeError as exc:  # Mitsuba's parser errors: unknown plugin, bad property, ...
             raise ValueError(f"cannot load {str(scene_path)!r}: {samplers.mitsuba_error(exc)}") from None
     if not isinstance(scene, mi.Scene):
@@ -115,7 +120,7 @@ def run(args) -> int:
     from ..samplers import mitsuba_error
     from ..variants import variant
     variant(args.variant)
-    scene = load_scene(scene_path, args.sampler)
+    scene = load_scene(scene_path, args.sampler, args.params)
     _check_spp(scene, args.spp)
     aovs = list(scene.integrator().aov_names())
     if aovs and out.suffix.lower() != ".exr":

@@ -388,14 +388,15 @@ def _instantiate(state, config, path):
     return samplers.bind(scene, samplers.parsed_block_size(state))
 
 
-def load_with_sampler(path, sampler: dict, keep: tuple = ()):
+def load_with_sampler(path, sampler: dict, keep: tuple = (), params: tuple = ()):
     """The scene file ``path`` loaded as the harness loads it -- Mitsuba's parser without its merging of
     identical objects, file paths made absolute, on the Dr.Jit threads its plugins need, the samplers
     bound -- with the first sensor's sampler replaced by the plugin dict ``sampler`` (the old sampler's
-    properties named in ``keep`` carried over where ``sampler`` does not set them).  ValueError with one
-    line when the file cannot be loaded, has no sensor or no integrator."""
+    properties named in ``keep`` carried over where ``sampler`` does not set them; ``params``: ``((key,
+    value), ...)`` for the file's ``$key`` parameters).  ValueError with one line when the file cannot be
+    loaded, has no sensor or no integrator."""
     with load_threads(False):
-        state, config, nodes = _parse(str(path), (), film=False)
+        state, config, nodes = _parse(str(path), tuple(params), film=False)
         _absolute_paths(state, Path(path).parent)
         if keep and nodes["sampler"] is not None:
             old = state.nodes[nodes["sampler"]].props
