@@ -195,8 +195,10 @@ def run(args) -> int:
     variant(args.variant)
     cfg = config_from_args(args)
     where = f"Dask scheduler {cfg.dask}" if cfg.dask else f"{cfg.jobs} jobs"
+    films = {f"{f.film[0]}x{f.film[1]}" if f.film else f"{cfg.size} px wide" for f in cfg.scene_files}
+    at = ", ".join(sorted(films | ({f"{cfg.size}x{cfg.size}"} if cfg.scenes else set())))
     print(f"vcsampler eval: {len(cfg.scenes) + len(cfg.scene_files)} scenes x {len(cfg.samplers)} samplers x "
-          f"spp {list(cfg.spp)} x {cfg.seeds} seeds at {cfg.size}px, {where}; "
+          f"spp {list(cfg.spp)} x {cfg.seeds} seeds at {at}, {where}; "
           f"denoiser {'on' if cfg.denoise else 'off'}; cache {cfg.cache}")
     data, path = pipeline.evaluate(cfg)
     print(f"vcsampler eval: {data['rendered']} renders in {data['wall_s']:.0f} s; report: {path}")
