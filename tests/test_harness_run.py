@@ -146,6 +146,12 @@ def test_run_resume_report(mi_variant, tmp_path):
             assert png.exists() and png.read_bytes()[:4] == b"\x89PNG"
     rows = list(csv.DictReader(open(tmp_path / "out" / "measurements.csv")))
     assert len(rows) == 30 and {"mse", "mse_blur1", "gain_blur1", "lowfreq", "time_s"} <= set(rows[0])
+    # killed while writing (here: at the plots), a run leaves no old report beside its new CSVs
+    from unittest import mock
+    with mock.patch.object(report, "_scene_section", side_effect=KeyboardInterrupt), \
+            pytest.raises(KeyboardInterrupt):
+        report.write_report(again, cfg.out)
+    assert not path.exists() and (tmp_path / "out" / "measurements.csv").exists()
 
 
 @pytest.mark.slow

@@ -757,13 +757,16 @@ def _timing_section(summary, samplers) -> list[str]:
 
 def write_report(data: dict, out, progress: bool = False) -> Path:
     """Write ``report.md``, ``measurements.csv``, ``summary.csv`` and the PNGs into ``out``
-    (``progress``: a progress bar over the scenes' plots)."""
+    (``progress``: a progress bar over the scenes' plots).  ``report.md`` comes last, and an old one is
+    removed first: a run killed while writing leaves no report that the CSVs beside it contradict."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = data["config"]
     records = data["records"]
     samplers = list(cfg["samplers"])
     summary = summarize(records)
+    # a report of an earlier run must not stand beside this run's CSVs if this one is killed half-way
+    (out / "report.md").unlink(missing_ok=True)
     write_text(out / "measurements.csv", records_csv(records))
     write_text(out / "summary.csv", summary_csv(summary))
     lines = [*_header(data, cfg, samplers, records),
