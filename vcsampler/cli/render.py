@@ -20,7 +20,8 @@ DESCRIPTION = (
     "'mitsuba' command cannot load Python plugins). --sampler replaces the first sensor's sampler by "
     "SPEC, 'name[:key=value,...]' or a JSON object, keeping the scene's sample_count and seed (other "
     "properties of the old sampler are dropped, since they belong to its type). The same scene, options "
-    "and seed give the same image in every run.")
+    "and seed give the same image in every run (at very high sample counts, 65536 spp, to float rounding: "
+    "Mitsuba then accumulates a pixel's samples from several threads, with any sampler).")
 
 #: sampler properties kept when --sampler replaces the scene's sampler
 SAMPLER_KEEP = ("sample_count", "seed")
