@@ -369,3 +369,19 @@ def test_render_takes_scene_parameters(mi, tmp_path, capsys):
         assert "nope" in _error_line(capsys, "render")
     assert main(["render", str(p), "-D", "=3"]) == 2
     assert "-D must be key=value" in _error_line(capsys, "render")
+    assert main(["render", str(p), "-D", "parallel=false"]) == 2
+    assert "'parallel' is an option of Mitsuba's loader, not a $parameter" in _error_line(capsys, "render")
+
+
+def test_a_wrapped_keyboard_interrupt_is_an_interrupt():
+    """Python raises a Ctrl-C's KeyboardInterrupt where it next runs bytecode -- inside Dr.Jit's custom op
+    of mi.render, which wraps it in a RuntimeError: interrupt.render looks through the causes."""
+    from vcsampler import interrupt
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as ki:
+            raise RuntimeError("drjit.custom(<_RenderOp>): error") from ki
+    except RuntimeError as exc:
+        wrapped = exc
+    assert interrupt._interrupted(wrapped) and not interrupt._interrupted(RuntimeError("other"))

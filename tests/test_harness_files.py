@@ -119,7 +119,7 @@ def test_loaded_file_scene_has_the_harness_sampler_and_film(mi):
 
 
 @needs_examples
-def test_scalar_renders_of_any_film_take_every_seed(mi):
+def test_scalar_renders_of_any_film_take_every_seed(mi, tmp_path):
     """In scalar variants the harness lowers the integrator's block size to a power of two that tiles the
     rendered film (64x48: 16; a 12x10 crop: 2), so the screen-space samplers take every render seed
     there (Mitsuba's default 32 left blocks past the film: seed 1 was refused); the built-in scenes too."""
@@ -136,6 +136,14 @@ def test_scalar_renders_of_any_film_take_every_seed(mi):
         assert imgs[0].shape == (10, 12, 3) and not np.array_equal(imgs[0], imgs[1])
         box = sources.BuiltinScene("cornell", 24, "scalar_rgb").load({"type": "vcsampler", "sample_count": 2}, None)
         assert np.isfinite(np.array(mi.render(box, spp=2, seed=3))).all()
+        # the block size is part of the cache keys of scalar renders (it changes seeded samplers' images)
+        assert sources.BuiltinScene("cornell", 24, "scalar_rgb").key.endswith("_b8")
+        spec = sources.SceneSpec(str(SCENES / "textured_torus.xml"), film=(24, 16))
+        assert sources.prepare_file(spec, 64, "scalar_rgb").key != \
+            sources.prepare_file(sources.SceneSpec(spec.path, film=(32, 16)), 64, "scalar_rgb").key
+        # the particle tracer has no block_size: left alone (and Mitsuba's samplers render it)
+        pt = _two_lights(tmp_path, "ptracer")
+        sources.prepare_file(sources.SceneSpec(str(pt), film=(24, 16)), 64, "scalar_rgb")
     finally:
         mi.set_variant(previous)
     assert sources.scalar_block_size((64, 48)) is None  # JIT variants: left as it is

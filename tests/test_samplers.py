@@ -706,6 +706,15 @@ def test_particle_tracer_binds_to_the_whole_film(mi, vs):
         t = (a.mean() - b.mean()) / np.sqrt(a.var(ddof=1) / 24 + b.var(ddof=1) / 24)
         assert abs(t) < 4, (film, t)
         assert len(np.unique(a)) == 24
+    # rendered with a per-pixel integrator (the harness's AOVs for the denoiser), the sampler is bound to
+    # the film's pixels for that render, and to the whole film again afterwards
+    ours = scene("vcsampler", crop_offset_x=8, crop_offset_y=4, crop_width=16, crop_height=8)
+    aov = mi.load_dict({"type": "aov", "aovs": "dd:depth"})
+    sampler = ours.sensors()[0].sampler()
+    with vs.bound_for(ours, aov):
+        assert sampler.film_grid == vs.binding.FilmGrid(16, 8, 8, 4)
+        assert _np(mi.render(ours, integrator=aov, spp=4)).shape[:2] == (8, 16)
+    assert sampler.film_grid == vs.binding.FilmGrid(32, 32, 0, 0)
 
 
 @pytest.mark.parametrize("name", SAMPLERS)

@@ -59,6 +59,10 @@ def _check_args(args) -> tuple[Path, Path]:
     check_jobs(args.jobs)
     from ..harness.sources import parse_define
     args.params = tuple(parse_define(d) for d in args.defines)
+    from ..samplers import LOADER_OPTIONS
+    for key, _ in args.params:
+        if key in LOADER_OPTIONS:
+            raise ValueError(f"-D {key}: {key!r} is an option of Mitsuba's loader, not a $parameter of the scene")
     if args.sampler is not None:
         try:
             parse_sampler(args.sampler)

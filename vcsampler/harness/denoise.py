@@ -66,8 +66,10 @@ def aov_integrator():
 
 def render_aovs(scene, spp: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """``(albedo, normal)``, each ``(H, W, 3)`` float32, of ``scene`` at ``spp`` and ``seed``."""
-    a = np.array(interrupt.render(scene, integrator=aov_integrator(), spp=int(spp), seed=int(seed)),
-                 dtype=np.float32)
+    from .. import samplers
+    aovs = aov_integrator()
+    with samplers.bound_for(scene, aovs):  # a per-pixel integrator, whatever the scene's own
+        a = np.array(interrupt.render(scene, integrator=aovs, spp=int(spp), seed=int(seed)), dtype=np.float32)
     return a[..., 0:3], a[..., 3:6]
 
 

@@ -114,7 +114,10 @@ class BuiltinScene:
 
     @property
     def key(self) -> str:
-        return f"{self.name}_v{scenes.SCENE_VERSION}_{self.size}px_{self.variant}"
+        # scalar renders: Mitsuba's block size (scalar_block_size) changes the images of seeded samplers
+        from ..samplers.binding import tiling_block_size
+        blocks = f"_b{tiling_block_size(self.size, self.size)}" if self.variant.startswith("scalar") else ""
+        return f"{self.name}_v{scenes.SCENE_VERSION}_{self.size}px_{self.variant}{blocks}"
 
     @property
     def resolution(self) -> tuple[int, int]:
@@ -362,6 +365,10 @@ def scalar_block_size(resolution, block_size=None):
     return tiling_block_size(int(resolution[0]), int(resolution[1]), start)
 
 
+#: integrators without a ``block_size`` property (the particle tracer renders by work ranges)
+NO_BLOCK_SIZE = ("ptracer",)
+
+
 def _set_scalar_blocks(state, resolution) -> None:
     import mitsuba as mi
 
@@ -370,7 +377,7 @@ def _set_scalar_blocks(state, resolution) -> None:
     if block is None:
         return
     for node in state.nodes:
-        if node.type == mi.ObjectType.Integrator:
+        if node.type == mi.ObjectType.Integrator and node.props.plugin_name() not in NO_BLOCK_SIZE:
             node.props["block_size"] = block
 
 
@@ -385,7 +392,10 @@ def _instantiate(state, config, path):
         scene = mp.instantiate(config, state)
     except RuntimeError as exc:
         raise ValueError(f"scene file {path}: {_mi_message(exc)}") from None
-    return samplers.bind(scene, samplers.parsed_block_size(state))
+    try:
+        return samplers.bind(scene, samplers.parsed_block_size(state))
+    except samplers.UnboundSamplerError as exc:  # e.g. the particle tracer in a scalar variant
+        raise ValueError(f"scene file {path}: {exc}") from None
 
 
 def load_with_sampler(path, sampler: dict, keep: tuple = (), params: tuple = ()):
@@ -459,8 +469,15 @@ def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = N
     xml = [Path(str(f)).resolve() for f in state.files]
     files = tuple(dict.fromkeys(xml + loaded))
     digest = hashlib.sha256()
+    blocks = ""
+    if variant.startswith("scalar"):  # Mitsuba's block size changes the images of seeded samplers
+        from ..samplers import parsed_block_size
+        from ..samplers.binding import rounded_block_size, tiling_block_size
+        rw, rh = (crop[2], crop[3]) if crop else (w, h)
+        file_block = parsed_block_size(state)
+        blocks = f"; blocks {tiling_block_size(rw, rh, rounded_block_size(file_block) if file_block else 32)}"
     digest.update(f"format {FILE_FORMAT_VERSION}; variant {variant}; film {w}x{h}; crop {crop}; "
-                  f"params {sorted(spec.params)}\n".encode())
+                  f"params {sorted(spec.params)}{blocks}\n".encode())
     for f in files:
         digest.update(f"{f.relative_to(path.parent) if f.is_relative_to(path.parent) else f}\n".encode())
         digest.update(hashlib.sha256(f.read_bytes()).digest())

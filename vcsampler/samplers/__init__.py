@@ -16,6 +16,7 @@ then ``scene = vcsampler.load_file("scene.xml")`` and ``mi.render(scene)``.
 """
 from __future__ import annotations
 
+import contextlib
 import importlib
 import re
 
@@ -155,6 +156,27 @@ def bind(scene_or_sensor, block_size: int | None = None):
     return scene_or_sensor
 
 
+@contextlib.contextmanager
+def bound_for(scene, integrator):
+    """The scene's screen-space samplers bound for a render with ``integrator`` instead of the scene's own
+    integrator, and bound back afterwards: a particle tracer numbers its lanes over the whole film, a
+    per-pixel integrator over the film's pixels (the harness renders its denoiser's AOVs so)."""
+    import mitsuba as mi
+    own = isinstance(scene.integrator(), mi.AdjointIntegrator)
+    other = isinstance(integrator, mi.AdjointIntegrator)
+    pairs = [(s.sampler(), s.film()) for s in scene.sensors() if is_screen_sampler(s.sampler())]
+    if own == other or not pairs:
+        yield scene
+        return
+    for sampler, film in pairs:
+        sampler.bind_film(film, None, None, other)
+    try:
+        yield scene
+    finally:
+        for sampler, film in pairs:
+            sampler.bind_film(film, None, None, own)
+
+
 def emitters_sample_images(scene) -> bool:
     """Whether an emitter of ``scene`` samples an image: an environment map, or an emitter whose radiance
     (or other parameter) is a bitmap -- a ``TensorXf`` among its traversed parameters.  Such emitters make
@@ -169,7 +191,7 @@ def emitters_sample_images(scene) -> bool:
 
 
 #: keywords of ``mi.load_file`` / ``mi.load_dict`` that are not scene parameters
-_LOADER_OPTIONS = ("update_scene", "parallel", "optimize")
+LOADER_OPTIONS = ("update_scene", "parallel", "optimize")
 
 
 def _load(load, source, kwargs, block_size):
@@ -207,7 +229,7 @@ def _scalar_block_size(parse, source, params):
     import mitsuba as mi
     if dr.is_jit_v(mi.Float):
         return None
-    params = {k: v for k, v in params.items() if k not in _LOADER_OPTIONS}
+    params = {k: v for k, v in params.items() if k not in LOADER_OPTIONS}
     return parsed_block_size(parse(mi.parser.ParserConfig(mi.variant()), source, **params))
 
 
