@@ -152,7 +152,7 @@ def config_from_args(args):
     ref_spp = args.ref_spp if args.ref_spp is not None else base["ref_spp"]
     ref_batches = args.ref_batches if args.ref_batches is not None else references.DEFAULT_BATCHES
     if isinstance(ref_spp, int) and isinstance(ref_batches, int) and ref_spp >= 1 and ref_batches >= 2:
-        per = max(1, ref_spp // ref_batches)
+        per = references.batch_spp(ref_spp, ref_batches)
         try:  # its options and the count of one batch, checked by the plugin before any work
             runner.used_counts(ref_sampler, (per,))
         except ValueError as exc:

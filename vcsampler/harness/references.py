@@ -73,6 +73,11 @@ def batch_path(cache, scene_key: str, key: str, b: int) -> Path:
     return Path(cache) / "references" / f"{scene_key}_{key}" / f"batch{int(b)}.exr"
 
 
+def batch_spp(spp: int, batches: int) -> int:
+    """The sample count each of ``batches`` reference batches asks for: ``spp // batches``, at least 1."""
+    return max(1, int(spp) // int(batches))
+
+
 def render_batch(source, sampler: str, spp: int, batches: int, b: int, assets_dir):
     """Batch ``b`` of the reference of scene source ``source``: ``(image (H, W, 3) float32, meta)``.
 
@@ -81,7 +86,7 @@ def render_batch(source, sampler: str, spp: int, batches: int, b: int, assets_di
     """
     if batches < 2:
         raise ValueError(f"reference batches must be >= 2 (to estimate the reference's error), got {batches}")
-    per = max(1, int(spp) // batches)
+    per = batch_spp(spp, batches)
     scene = source.load(entries.sampler_dict(sampler, per), assets_dir)
     used = int(scene.sensors()[0].sampler().sample_count())
     t0 = time.perf_counter()

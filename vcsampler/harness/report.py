@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io import save_figure, write_text
-from . import denoise, metrics, sections
+from . import denoise, metrics, references, sections
 from .runner import CROP_SPP
 
 METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2", "gain_blur1", "gain_blur2", "lowfreq")
@@ -458,10 +458,10 @@ def _resolution(data, scene, cfg) -> str:
 
 def _header(data, cfg, samplers, records) -> list[str]:
     scenes_txt = ", ".join(f"{s} ({_resolution(data, s, cfg)} px)" for s in cfg["scenes"])
-    per = max(1, int(cfg["ref_spp"]) // int(cfg["ref_batches"]))  # what references.render_batch renders
-    ref_txt = f"{per * int(cfg['ref_batches'])} spp" + (
-        f" ({cfg['ref_batches']} batches of {per}: {cfg['ref_spp']} asked)" if per * int(cfg["ref_batches"])
-        != int(cfg["ref_spp"]) else "")
+    per = references.batch_spp(cfg["ref_spp"], cfg["ref_batches"])
+    total = per * int(cfg["ref_batches"])
+    ref_txt = f"{total} spp" + (f" ({cfg['ref_batches']} batches of {per}: {cfg['ref_spp']} asked)"
+                                if total != int(cfg["ref_spp"]) else "")
     out = ["# vcsampler evaluation report\n",
            f"Scenes {scenes_txt}; samplers "
            f"{', '.join(f'`{s}`' for s in samplers)}; requested spp {list(cfg['spp'])}; "

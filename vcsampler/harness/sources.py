@@ -115,8 +115,7 @@ class BuiltinScene:
     @property
     def key(self) -> str:
         # scalar renders: Mitsuba's block size (scalar_block_size) changes the images of seeded samplers
-        from ..samplers.binding import tiling_block_size
-        blocks = f"_b{tiling_block_size(self.size, self.size)}" if self.variant.startswith("scalar") else ""
+        blocks = f"_b{tiled_block_size(self.resolution)}" if self.variant.startswith("scalar") else ""
         return f"{self.name}_v{scenes.SCENE_VERSION}_{self.size}px_{self.variant}{blocks}"
 
     @property
@@ -357,10 +356,13 @@ def scalar_block_size(resolution, block_size=None):
     ``independent``), not the distribution of any image."""
     import drjit as dr
     import mitsuba as mi
+    return None if dr.is_jit_v(mi.Float) else tiled_block_size(resolution, block_size)
 
+
+def tiled_block_size(resolution, block_size=None) -> int:
+    """``block_size`` (or Mitsuba's default, 32) rounded up as Mitsuba does, then lowered to a power of two
+    that tiles ``(width, height)``: what :func:`scalar_block_size` gives in scalar variants."""
     from ..samplers.binding import DEFAULT_BLOCK_SIZE, rounded_block_size, tiling_block_size
-    if dr.is_jit_v(mi.Float):
-        return None
     start = rounded_block_size(block_size) if block_size else DEFAULT_BLOCK_SIZE
     return tiling_block_size(int(resolution[0]), int(resolution[1]), start)
 
@@ -472,10 +474,7 @@ def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = N
     blocks = ""
     if variant.startswith("scalar"):  # Mitsuba's block size changes the images of seeded samplers
         from ..samplers import parsed_block_size
-        from ..samplers.binding import rounded_block_size, tiling_block_size
-        rw, rh = (crop[2], crop[3]) if crop else (w, h)
-        file_block = parsed_block_size(state)
-        blocks = f"; blocks {tiling_block_size(rw, rh, rounded_block_size(file_block) if file_block else 32)}"
+        blocks = f"; blocks {tiled_block_size((crop[2], crop[3]) if crop else (w, h), parsed_block_size(state))}"
     digest.update(f"format {FILE_FORMAT_VERSION}; variant {variant}; film {w}x{h}; crop {crop}; "
                   f"params {sorted(spec.params)}{blocks}\n".encode())
     for f in files:

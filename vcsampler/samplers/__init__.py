@@ -137,7 +137,7 @@ def bind(scene_or_sensor, block_size: int | None = None):
         raise ValueError(f"bind: expected a mitsuba Scene or Sensor, got {type(scene_or_sensor).__name__}")
     scene = scene_or_sensor if isinstance(scene_or_sensor, mi.Scene) else None
     images = emitters_sample_images(scene) if scene is not None else None
-    particles = isinstance(scene.integrator(), mi.AdjointIntegrator) if scene is not None else None
+    particles = is_particle_tracer(scene.integrator()) if scene is not None else None
     grids = {}
     for sensor in sensors:
         sampler = sensor.sampler()
@@ -156,14 +156,19 @@ def bind(scene_or_sensor, block_size: int | None = None):
     return scene_or_sensor
 
 
+def is_particle_tracer(integrator) -> bool:
+    """Whether ``integrator`` traces particles from the emitters (an ``AdjointIntegrator``: ``ptracer``),
+    whose lanes are light paths rather than pixels (:func:`~vcsampler.samplers.binding.particle_grid`)."""
+    import mitsuba as mi
+    return isinstance(integrator, mi.AdjointIntegrator)
+
+
 @contextlib.contextmanager
 def bound_for(scene, integrator):
     """The scene's screen-space samplers bound for a render with ``integrator`` instead of the scene's own
     integrator, and bound back afterwards: a particle tracer numbers its lanes over the whole film, a
     per-pixel integrator over the film's pixels (the harness renders its denoiser's AOVs so)."""
-    import mitsuba as mi
-    own = isinstance(scene.integrator(), mi.AdjointIntegrator)
-    other = isinstance(integrator, mi.AdjointIntegrator)
+    own, other = is_particle_tracer(scene.integrator()), is_particle_tracer(integrator)
     pairs = [(s.sampler(), s.film()) for s in scene.sensors() if is_screen_sampler(s.sampler())]
     if own == other or not pairs:
         yield scene
