@@ -384,4 +384,27 @@ def test_a_wrapped_keyboard_interrupt_is_an_interrupt():
             raise RuntimeError("drjit.custom(<_RenderOp>): error") from ki
     except RuntimeError as exc:
         wrapped = exc
-    assert interrupt._interrupted(wrapped) and not interrupt._interrupted(RuntimeError("other"))
+    assert interrupt.interrupted(wrapped) and not interrupt.interrupted(RuntimeError("other"))
+
+
+def test_a_ctrl_c_during_imports_is_an_interrupt(monkeypatch, capsys):
+    """Ctrl-C while the command line imports its verbs (numba, Mitsuba: a second or more) exits with 130
+    and one line, also where the import turns the KeyboardInterrupt into an ImportError (Dr.Jit's
+    extension does)."""
+    import vcsampler.cli as cli
+    real = cli.importlib.import_module
+
+    def stopped(name, package=None):
+        if name == ".optimize":
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt as ki:
+                raise ImportError("Encountered an error while initializing the extension.") from ki
+        return real(name, package)
+    monkeypatch.setattr(cli.importlib, "import_module", stopped)
+    assert main(["eval", "--help"]) == 130
+    assert capsys.readouterr().err.strip() == "vcsampler eval: interrupted"
+    monkeypatch.setattr(cli.importlib, "import_module", real)
+    monkeypatch.setattr(cli, "build_parser", lambda: (_ for _ in ()).throw(ImportError("no numba")))
+    with pytest.raises(ImportError):  # an import error that is not an interrupt stays one
+        main(["eval"])

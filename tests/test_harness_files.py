@@ -270,6 +270,25 @@ def test_render_threads_repeat_renders_bit_for_bit(mi, tmp_path):
     assert digests == {hashlib.sha1(first.tobytes()).digest()}
 
 
+
+def test_eval_prepares_each_scene_file_once(mi_variant, monkeypatch, tmp_path):
+    """A run checks, hashes and instantiates each scene file once, before any work (its steps used to
+    prepare the files again each)."""
+    from vcsampler.cli import main
+    calls = []
+    real = sources.prepare_file
+
+    def spy(spec, *a, **kw):
+        calls.append(spec.path)
+        return real(spec, *a, **kw)
+    monkeypatch.setattr(sources, "prepare_file", spy)
+    out = tmp_path / "out"
+    assert main(["eval", "-o", str(out), "--scene", str(_two_lights(tmp_path, integrator="direct")),
+                 "--samplers", "independent", "--spp", "1", "--seeds", "1", "--size", "16", "--ref-spp", "16",
+                 "--ref-batches", "2", "-j", "1", "--no-progress", "--no-battery", "--no-envlights",
+                 "--no-denoise"]) == 0
+    assert len(calls) == 1 and (out / "report.md").exists()
+
 @pytest.mark.slow
 def test_eval_on_a_scene_file_end_to_end(mi_variant, tmp_path):
     """A scene file and a built-in scene in one run, with a user reference for the file; report and CSV."""

@@ -6,8 +6,20 @@ JIT variants after the kernel completes -- and Python's own handler may not see 
 does, its KeyboardInterrupt comes out of ``mi.render`` wrapped in Dr.Jit's RuntimeError).  An image
 like that must not be measured, cached or written as a result: :func:`render` raises
 ``KeyboardInterrupt`` instead, which the command line turns into a non-zero exit.
+
+A terminal's Ctrl-C reaches every process of its group, a pool's workers too.  Workers are started with
+SIGINT ignored (:func:`ignoring`), so one that is starting up or waiting for work does not print a
+traceback; :class:`Pool` runs each task with Python's handler back in place, so a task stops as any
+interrupted code does (its files removed by their writers), and a task picked up after the pool was
+told to stop raises at once instead of running to its end.
 """
 from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 
 
 def render(scene, integrator=None, **kwargs):
@@ -18,7 +30,7 @@ def render(scene, integrator=None, **kwargs):
         img = (mi.render(scene, integrator=integrator, **kwargs) if integrator is not None
                else mi.render(scene, **kwargs))
     except RuntimeError as exc:  # Python's own KeyboardInterrupt, raised inside Dr.Jit's custom op, comes wrapped
-        if _interrupted(exc):
+        if interrupted(exc):
             raise KeyboardInterrupt("the render was interrupted (SIGINT)") from None
         raise
     used = integrator if integrator is not None else scene.integrator()
@@ -27,8 +39,9 @@ def render(scene, integrator=None, **kwargs):
     return img
 
 
-def _interrupted(exc) -> bool:
-    """Whether a KeyboardInterrupt is among the causes of ``exc``."""
+def interrupted(exc) -> bool:
+    """Whether ``exc`` is a KeyboardInterrupt or has one among its causes (an import that Ctrl-C stopped
+    fails with an ImportError, a render with Dr.Jit's RuntimeError)."""
     seen = set()
     while exc is not None and id(exc) not in seen:
         if isinstance(exc, KeyboardInterrupt):
@@ -36,3 +49,77 @@ def _interrupted(exc) -> bool:
         seen.add(id(exc))
         exc = exc.__cause__ or exc.__context__
     return False
+
+
+
+@contextlib.contextmanager
+def ignoring():
+    """SIGINT ignored inside the block (from the main thread; elsewhere a no-op): processes started
+    there inherit the ignored signal."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+class Pool(ProcessPoolExecutor):
+    """A ``ProcessPoolExecutor`` of spawned workers that a Ctrl-C stops quietly.
+
+    The workers are started with SIGINT ignored (the submits that spawn them run under
+    :func:`ignoring`), so a worker that is importing or waiting for work prints no traceback; each task
+    runs with Python's handler back in place, so a running task stops as any interrupted code does
+    (its files removed by their writers); and once the pool is shut down with ``cancel_futures`` or left
+    by an exception, a task a worker has already taken from the queue raises KeyboardInterrupt at once
+    instead of running to its end.
+
+    Parameters
+    ----------
+    max_workers : int
+        Number of worker processes.
+    initializer, initargs
+        As for ``ProcessPoolExecutor``: run in each worker before its first task.
+    """
+
+    def __init__(self, max_workers: int, initializer=None, initargs=()):
+        ctx = get_context("spawn")
+        self._stop = ctx.Event()
+        super().__init__(max_workers=max_workers, mp_context=ctx, initializer=_start_worker,
+                         initargs=(self._stop, initializer, tuple(initargs)))
+
+    def submit(self, fn, /, *args, **kwargs):
+        with ignoring():  # the first submits spawn the workers
+            return super().submit(_call, fn, *args, **kwargs)
+
+    def shutdown(self, wait=True, *, cancel_futures=False):
+        if cancel_futures:
+            self._stop.set()
+        super().shutdown(wait=wait, cancel_futures=cancel_futures)
+
+    def __exit__(self, exc_type, exc, tb):
+        self.shutdown(wait=True, cancel_futures=exc_type is not None)
+        return False
+
+
+_STOP = None  # in a worker of a Pool: the pool's stop event
+
+
+def _start_worker(stop, initializer, initargs):
+    global _STOP
+    _STOP = stop
+    if initializer is not None:
+        initializer(*initargs)
+
+
+def _call(fn, *args, **kwargs):
+    """``fn(*args, **kwargs)`` in a Pool's worker, with Python's SIGINT handler while it runs."""
+    if _STOP is not None and _STOP.is_set():
+        raise KeyboardInterrupt("the run was interrupted")
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return fn(*args, **kwargs)
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -16,6 +16,8 @@ import difflib
 import importlib
 import sys
 
+from .. import interrupt
+
 # verb -> module of this package; the order is the order of `vcsampler --help`
 COMMANDS = {
     "mask": "mask",
@@ -127,21 +129,33 @@ def _unknown(verb_parser: argparse.ArgumentParser, extra: list[str]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser, verbs = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
-    args, extra = parser.parse_known_args(argv)
-    args.argv = argv  # the command line as given (vcsampler paper records it)
-    if extra:  # argparse would print the top-level usage: print the verb's
-        verbs[args.command].error(_unknown(verbs[args.command], extra))
+    command = next((a for a in argv if a in COMMANDS), None)
     try:
+        parser, verbs = build_parser()  # imports the verbs' modules: Ctrl-C may land here too
+        args, extra = parser.parse_known_args(argv)
+        args.argv = argv  # the command line as given (vcsampler paper records it)
+        if extra:  # argparse would print the top-level usage: print the verb's
+            verbs[args.command].error(_unknown(verbs[args.command], extra))
+        command = args.command
         return int(args._run(args) or 0)
     except (ValueError, OSError) as exc:  # bad input, a missing or unwritable file: one line, no traceback
+        if interrupt.interrupted(exc):
+            return _interrupted(command)
         message = " ".join(str(exc).split()) if isinstance(exc, ValueError) else _os_error(exc)
-        print(f"vcsampler {args.command}: error: {message}", file=sys.stderr)
+        print(f"vcsampler {command}: error: {message}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:  # Ctrl-C, also inside a render (vcsampler.interrupt): nothing half-done kept
-        print(f"vcsampler {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted(command)
+    except Exception as exc:  # an import or a render that Ctrl-C stopped comes wrapped
+        if interrupt.interrupted(exc):
+            return _interrupted(command)
+        raise
+
+
+def _interrupted(command) -> int:
+    print(f"vcsampler{f' {command}' if command else ''}: interrupted", file=sys.stderr)
+    return 130
 
 
 def _os_error(exc: OSError) -> str:

@@ -78,7 +78,8 @@ def add_arguments(p) -> None:
 
 
 def config_from_args(args):
-    """The :class:`~vcsampler.harness.runner.EvalConfig` of the parsed arguments."""
+    """The :class:`~vcsampler.harness.runner.EvalConfig` of the parsed arguments (the scene files are
+    checked by :func:`~vcsampler.harness.runner.scene_sources`, which :func:`run` calls next)."""
     import os
     from pathlib import Path
 
@@ -136,9 +137,8 @@ def config_from_args(args):
             try:  # an entry that does not load at every count asked for (a broken plugin, a net at 3 spp)
                 runner.used_counts(e, spp)  # is left out and named in the report
                 samplers.append(e)
-            except ValueError as exc:
-                why = str(exc).partition(" does not load in Mitsuba ")[2].strip() or str(exc)
-                missing.append(f"{e} (does not load {why[:200]})")
+            except runner.EntryLoadError as exc:
+                missing.append(f"{e} (does not load at {exc.spp} spp: {exc.reason[:200]})")
         samplers = tuple(samplers)
     ref_sampler = entries.REFERENCE_SAMPLER
     if args.ref_sampler:
@@ -170,7 +170,6 @@ def config_from_args(args):
         extra={"missing_samplers": missing, "denoise_off": bool(args.no_denoise)},
         battery=not args.no_battery, envlights=not args.no_envlights,
         denoise=(not args.no_denoise) and denoise.available(), dask=args.dask)
-    runner.scene_sources(cfg)  # every scene file and reference checked here, before any work
     return cfg
 
 
@@ -190,16 +189,17 @@ def _size(values, default: int, builtin: bool) -> tuple[int, tuple | None]:
 
 
 def run(args) -> int:
-    from ..harness import pipeline
+    from ..harness import pipeline, runner
     from ..variants import variant
     variant(args.variant)
     cfg = config_from_args(args)
+    srcs = runner.scene_sources(cfg)  # every scene file and reference checked (and loaded once) before any work
     where = f"Dask scheduler {cfg.dask}" if cfg.dask else f"{cfg.jobs} jobs"
     films = {f"{f.film[0]}x{f.film[1]}" if f.film else f"{cfg.size} px wide" for f in cfg.scene_files}
     at = ", ".join(sorted(films | ({f"{cfg.size}x{cfg.size}"} if cfg.scenes else set())))
     print(f"vcsampler eval: {len(cfg.scenes) + len(cfg.scene_files)} scenes x {len(cfg.samplers)} samplers x "
           f"spp {list(cfg.spp)} x {cfg.seeds} seeds at {at}, {where}; "
           f"denoiser {'on' if cfg.denoise else 'off'}; cache {cfg.cache}")
-    data, path = pipeline.evaluate(cfg)
+    data, path = pipeline.evaluate(cfg, srcs)
     print(f"vcsampler eval: {data['rendered']} renders in {data['wall_s']:.0f} s; report: {path}")
     return 0

@@ -12,8 +12,9 @@ from pathlib import Path
 from . import report, runner, sections
 
 
-def evaluate(cfg: runner.EvalConfig) -> tuple[dict, Path]:
-    """Run the three stages for ``cfg``; returns the collected data and the path of ``report.md``."""
-    data = runner.run(cfg)
+def evaluate(cfg: runner.EvalConfig, srcs=None) -> tuple[dict, Path]:
+    """Run the three stages for ``cfg``; returns the collected data and the path of ``report.md``.
+    ``srcs``: :func:`.runner.scene_sources` of ``cfg`` where the caller has checked them already."""
+    data = runner.run(cfg, srcs)
     data["sections"] = sections.compute(cfg)
     return data, report.write_report(data, cfg.out, progress=cfg.progress)

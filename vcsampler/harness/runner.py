@@ -31,9 +31,8 @@ import json
 import os
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import asdict, dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -129,7 +128,8 @@ def periods_of(size: int) -> tuple:
 
 
 def scene_sources(cfg: EvalConfig) -> list:
-    """The scene sources of ``cfg``: the built-in scenes, then the scene files (checked, hashed)."""
+    """The scene sources of ``cfg``: the built-in scenes, then the scene files (checked, hashed, and each
+    instantiated once: compute them once per run and pass them to :func:`run`, :func:`plan`, :func:`collect`)."""
     var = variant()
     out = [sources.BuiltinScene(name, cfg.size, var) for name in cfg.scenes]
     labels = sources.unique_labels([Path(f.path).stem for f in cfg.scene_files], taken=scenes.SCENES)
@@ -272,18 +272,22 @@ class LocalTasks:
         if jobs > 1:
             # at least 2 Dr.Jit threads: with 1, loading an envmap deadlocks (Mitsuba 3.9.1 / Dr.Jit 1.5)
             threads = max(2, (os.cpu_count() or 1) // jobs)
-            self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn"),
-                                            initializer=init_worker, initargs=(threads,))
+            self.pool = interrupt.Pool(jobs, initializer=init_worker, initargs=(threads,))
 
     def run(self, fn, arglist):
-        """Yield ``(index, result)`` of ``fn(*args)`` for each args of ``arglist``, as they finish."""
+        """Yield ``(index, result)`` of ``fn(*args)`` for each args of ``arglist``, as they finish
+        (a Ctrl-C stops the pool's running and queued tasks: :class:`vcsampler.interrupt.Pool`)."""
         if self.pool is None:
             for i, a in enumerate(arglist):
                 yield i, fn(*a)
             return
-        futs = {self.pool.submit(fn, *a): i for i, a in enumerate(arglist)}
-        for f in as_completed(futs):
-            yield futs[f], f.result()
+        try:
+            futs = {self.pool.submit(fn, *a): i for i, a in enumerate(arglist)}
+            for f in as_completed(futs):
+                yield futs[f], f.result()
+        except BaseException:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+            raise
 
     def close(self):
         if self.pool is not None:
@@ -335,8 +339,17 @@ def check_spp(spp) -> None:
         raise ValueError(f"spp must not repeat a count, got {list(spp)}")
 
 
+class EntryLoadError(ValueError):
+    """A sampler entry that Mitsuba does not load at one count: ``entry``, ``spp`` and Mitsuba's ``reason``."""
+
+    def __init__(self, entry: str, spp: int, reason: str):
+        super().__init__(f"sampler entry {entry!r} does not load in Mitsuba at {spp} spp: {reason}")
+        self.entry, self.spp, self.reason = entry, spp, reason
+
+
 def used_counts(entry: str, spp_list) -> dict:
-    """``{real count: [requested counts]}`` for ``entry`` (asks the sampler plugin itself)."""
+    """``{real count: [requested counts]}`` for ``entry`` (asks the sampler plugin itself; raises
+    :class:`EntryLoadError` at the first count it does not load)."""
     import mitsuba as mi
     name, opts = entries.parse_entry(entry)
     out: dict = {}
@@ -349,8 +362,7 @@ def used_counts(entry: str, spp_list) -> dict:
                 s = mi.load_dict({"type": name, "sample_count": int(n), **opts})
                 used = int(s.sample_count())
             except Exception as exc:
-                raise ValueError(f"sampler entry {entry!r} does not load in Mitsuba at {int(n)} spp: "
-                                 f"{samplers.mitsuba_error(exc)}") from None
+                raise EntryLoadError(entry, int(n), samplers.mitsuba_error(exc)) from None
             out.setdefault(used, []).append(int(n))
     finally:
         logger.set_log_level(level)
@@ -418,18 +430,19 @@ def make_references(cfg: EvalConfig, srcs, tasks_runner, var: str) -> None:
         references.write_exr(references.reference_path(cfg.cache, src.key, key), img, meta)
 
 
-def run(cfg: EvalConfig) -> dict:
+def run(cfg: EvalConfig, srcs=None) -> dict:
     """Render everything ``cfg`` asks for (resuming from the cache) and return the collected data:
     ``{"records": [...], "spectra": {(scene, entry, spp): [...]}, "images": {...},
     "references": {scene: (image, meta)}, "sources": {scene: {...}}, "config": ..., "wall_s": seconds,
     "rendered": count}``.
 
     The first stage of the evaluation; :func:`vcsampler.harness.sections.compute` and
-    :func:`vcsampler.harness.report.write_report` are the others (:func:`.pipeline.evaluate` runs all three)."""
+    :func:`vcsampler.harness.report.write_report` are the others (:func:`.pipeline.evaluate` runs all three).
+    ``srcs``: :func:`scene_sources` of ``cfg`` where the caller has them (they are computed otherwise)."""
     var = variant()
     samplers.register()
     t0 = time.perf_counter()
-    srcs = scene_sources(cfg)        # checks every scene file and user reference before any work
+    srcs = scene_sources(cfg) if srcs is None else srcs  # every scene file and user reference checked first
     tasks = plan(cfg, srcs)
     todo = [t for t in tasks if t["missing"]]
     n_todo = sum(len(t["missing"]) for t in todo)

@@ -19,11 +19,11 @@ from __future__ import annotations
 
 import hashlib
 import json
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from concurrent.futures.process import BrokenProcessPool
-from multiprocessing import get_context
 from pathlib import Path
 
+from .. import interrupt
 from ..check import BatteryReport, check_sampler, summary_markdown
 from ..envlight import measure
 from ..io import write_text
@@ -126,14 +126,13 @@ def run_isolated(tasks: dict, jobs: int, progress: bool = False) -> tuple[dict, 
     """Run ``{key: (fn, args)}`` in spawned workers: ``({key: result}, {key: error text})``
     (``progress``: a progress bar over the tasks)."""
     from tqdm import tqdm
-    ctx = get_context("spawn")
     done, errors = {}, {}
     bar = tqdm(total=len(tasks), desc="report sections (battery, env lights)", unit="task",
                disable=not (progress and tasks), dynamic_ncols=True)
 
     def pool_run(keys, workers):
         broken = False
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        with interrupt.Pool(workers) as pool:
             futs = {pool.submit(tasks[k][0], *tasks[k][1]): k for k in keys}
             for f in as_completed(futs):
                 k = futs[f]

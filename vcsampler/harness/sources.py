@@ -484,15 +484,8 @@ def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = N
     scene = FileScene(label=label or _LABEL.sub("_", path.stem), path=str(path), params=tuple(spec.params),
                       film=(w, h), crop=crop, variant=variant, digest=digest.hexdigest(),
                       files=tuple(str(f) for f in files), reference=ref)
-    if scene.key not in _INSTANTIATED:  # what only instantiation finds (a mistyped property), before any work
-        scene.load({"type": "independent", "sample_count": 1})
-        _INSTANTIATED.add(scene.key)
-    return scene
-
-
-#: keys of the scene files :func:`prepare_file` has instantiated once in this process (the same file and
-#: parameters are prepared again by each step of a run)
-_INSTANTIATED: set = set()
+    scene.load({"type": "independent", "sample_count": 1})  # what only instantiation finds (a mistyped
+    return scene                                            # property), before any work
 
 
 def unique_labels(names: list[str], taken=()) -> list[str]:

@@ -76,15 +76,14 @@ from __future__ import annotations
 import json
 import time
 import zipfile
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import ExitStack
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
+from ..interrupt import Pool
 from ..io import atomic_write
 from ..validation import check_seed
 from . import anneal, integrands
@@ -544,7 +543,7 @@ def optimize_rotations(counts=DEFAULT_COUNTS, config: TrainingConfig | None = No
                 bases = {n: count_bases(n, cfg) for n in counts}
                 results = (_worker(n, k, rev, asdict(cfg), bases[n]) for n, k, rev in tasks)
             else:
-                pool = stack.enter_context(ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")))
+                pool = stack.enter_context(Pool(jobs))
                 # the net searches first (largest first), then every mask with its count's base sets
                 bases = dict(pool.map(_bases_worker, sorted(searched, reverse=True), [asdict(cfg)] * len(searched)))
                 bases.update({n: count_bases(n, cfg) for n in counts if n not in bases})

@@ -49,10 +49,8 @@ def reproduce(out_dir, cfg: PaperConfig | None = None, *, quick: bool = False, l
 
     t0 = time.perf_counter()
     if cfg.jobs > 1 and cfg.instances > 1:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(max_workers=min(cfg.jobs, cfg.instances),
-                                 mp_context=multiprocessing.get_context("spawn")) as pool:
+        from ..interrupt import Pool
+        with Pool(min(cfg.jobs, cfg.instances)) as pool:
             bcs = list(pool.map(cached_best_candidate, [max(counts)] * cfg.instances, range(cfg.instances),
                                 [cfg.candidates] * cfg.instances))
     else:

@@ -1,0 +1,69 @@
+"""Ctrl-C with worker processes: vcsampler.interrupt.Pool stops quietly and at once."""
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+SCRIPT = '''
+import signal, sys, time
+from pathlib import Path
+from vcsampler.interrupt import Pool
+
+
+def task(i, d):
+    Path(d, f"start{i}").touch()
+    time.sleep(4)
+    Path(d, f"end{i}").touch()
+
+
+if __name__ == "__main__":  # (spawned workers run the code above this line too)
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # whatever the test runner's disposition
+    d = sys.argv[1]
+    try:
+        with Pool(2) as pool:
+            futs = [pool.submit(task, i, d) for i in range(12)]
+            Path(d, "submitted").touch()
+            for f in futs:
+                f.result()
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        sys.exit(130)
+'''
+
+
+def _wait_for(path: Path, timeout: float) -> None:
+    t0 = time.monotonic()
+    while not path.exists():
+        assert time.monotonic() - t0 < timeout, f"{path.name} did not appear in {timeout} s"
+        time.sleep(0.02)
+
+
+@pytest.mark.parametrize("when", ["starting", "running"])
+def test_ctrl_c_stops_a_pool_quietly(tmp_path, when):
+    """A Ctrl-C reaches the whole process group: while the workers start up (importing) or while they
+    run tasks, the pool ends within a few seconds (twelve tasks of 4 s were queued), no process prints
+    a traceback, the running tasks stop where they are and no queued task starts afterwards."""
+    script = tmp_path / "pool.py"
+    script.write_text(SCRIPT)
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    proc = subprocess.Popen([sys.executable, str(script), str(tmp_path)], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, env=env)
+    try:
+        _wait_for(tmp_path / ("submitted" if when == "starting" else "start0"), 60)
+        os.killpg(proc.pid, signal.SIGINT)
+        t0 = time.monotonic()
+        err = proc.communicate(timeout=30)[1]
+        took = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.strip() == "interrupted", err
+    assert took < 3.5, took  # less than one task: the running ones were stopped, the queued ones dropped
+    time.sleep(0.5)
+    assert not list(tmp_path.glob("end*")), sorted(p.name for p in tmp_path.iterdir())
+    assert len(list(tmp_path.glob("start*"))) <= 2
