@@ -7,9 +7,14 @@
 * ``rings.png`` -- a 64 x 64 sRGB texture of rings and a checkerboard (the torus' diffuse colour);
 * ``sky.exr`` -- a 128 x 64 lat-long HDR sky (blue gradient, a warm sun spot) as RGB OpenEXR;
 * ``sun_sky.exr`` -- a 256 x 128 lat-long HDR sky with clouds, a skyline and a small, very bright sun (the
-  environment of ``heldout/lens_envmap.xml``).
+  environment of ``heldout/lens_envmap.xml``);
+* ``grass.ply`` -- 900 thin, slightly bent grass blades (two triangles each) on a 2 x 2 patch (the blades
+  of ``heldout/grass.xml``);
+* ``smoke.vol`` -- a 32^3 density grid of a few soft puffs with a ragged edge, in Mitsuba's binary
+  ``.vol`` format (the medium of ``heldout/smoke.xml``).
 
-The same files come out every time (no randomness); the checked-in copies are these files.
+The same files come out every time (the blades and puffs from fixed-seed numpy generators); the
+checked-in copies are these files.
 """
 from __future__ import annotations
 
@@ -149,6 +154,65 @@ def sun_sky(width: int = 256, height: int = 128) -> np.ndarray:
     return (sky + sun).astype(np.float32)
 
 
+def grass(blades: int = 900, seed: int = 7):
+    """``(positions, normals, uvs, triangles)`` of thin grass blades on ``[-1, 1]^2`` (y up): each blade
+    a bent strip of two triangles, 4-12 mm wide at its root, 0.15-0.45 tall, tip offset by its lean."""
+    rng = np.random.default_rng(seed)
+    pos, tris = [], []
+    for _ in range(blades):
+        x, z = rng.uniform(-1, 1, 2)
+        h, w = rng.uniform(0.15, 0.45), rng.uniform(0.004, 0.012)
+        a = rng.uniform(0, np.pi)  # the blade's facing direction
+        lean = rng.normal(0, 0.08, 2)
+        side = np.array([np.cos(a), 0, np.sin(a)]) * w / 2
+        root = np.array([x, 0, z])
+        mid = root + np.array([lean[0] * 0.4, h * 0.55, lean[1] * 0.4])
+        tip = root + np.array([lean[0], h, lean[1]])
+        i = len(pos)
+        pos += [root - side, root + side, mid - side * 0.7, mid + side * 0.7, tip]
+        tris += [[i, i + 1, i + 3], [i, i + 3, i + 2], [i + 2, i + 3, i + 4]]
+    pos = np.array(pos, dtype=np.float32)
+    tris = np.array(tris, dtype=np.int32)
+    e1, e2 = pos[tris[:, 1]] - pos[tris[:, 0]], pos[tris[:, 2]] - pos[tris[:, 0]]
+    fn = np.cross(e1, e2)
+    nrm = np.zeros_like(pos)
+    for k in range(3):
+        np.add.at(nrm, tris[:, k], fn)
+    nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
+    uv = np.zeros((len(pos), 2), dtype=np.float32)
+    return pos, nrm.astype(np.float32), uv, tris
+
+
+def smoke_density(res: int = 32, seed: int = 3) -> np.ndarray:
+    """``float32 (res, res, res)`` density in [0, 1] (index order z, y, x): five Gaussian puffs whose sum
+    is cut by a band of value noise, so the medium has soft cores and a ragged, wispy edge."""
+    rng = np.random.default_rng(seed)
+    c = (np.arange(res) + 0.5) / res
+    z, y, x = np.meshgrid(c, c, c, indexing="ij")
+    d = np.zeros((res, res, res))
+    for _ in range(5):
+        m, r = rng.uniform(0.3, 0.7, 3), rng.uniform(0.1, 0.2)
+        d += np.exp(-((x - m[0]) ** 2 + (y - m[1]) ** 2 + (z - m[2]) ** 2) / (2 * r * r))
+    coarse = rng.uniform(0, 1, (9, 9, 9))
+    idx = np.clip((np.stack([z, y, x]) * 8).astype(int), 0, 7)
+    frac = np.stack([z, y, x]) * 8 - idx
+    noise = np.zeros_like(d)
+    for corner in range(8):  # trilinear value noise
+        o = [(corner >> k) & 1 for k in range(3)]
+        wgt = np.prod([frac[k] if o[k] else 1 - frac[k] for k in range(3)], axis=0)
+        noise += wgt * coarse[idx[0] + o[0], idx[1] + o[1], idx[2] + o[2]]
+    return np.clip(d * (0.4 + noise) - 0.35, 0, 1).astype(np.float32)
+
+
+def write_vol(path, density) -> Path:
+    """Mitsuba's binary grid volume (``VOL``, version 3, float32, one channel, the unit-cube bounds)."""
+    zr, yr, xr = density.shape
+    header = b"VOL" + bytes([3]) + np.array([1, xr, yr, zr, 1], "<i4").tobytes()
+    header += np.array([0, 0, 0, 1, 1, 1], "<f4").tobytes()
+    data = np.ascontiguousarray(density, dtype="<f4").tobytes()
+    return atomic_write(path, lambda tmp: Path(tmp).write_bytes(header + data))
+
+
 def main(folder=None) -> Path:
     out = Path(folder) if folder else Path(__file__).resolve().parent / "assets"
     write_ply(out / "torus.ply", *torus())
@@ -156,6 +220,8 @@ def main(folder=None) -> Path:
     write_png(out / "rings.png", rings_texture())
     write_rgb_exr(out / "sky.exr", sky_map())
     write_rgb_exr(out / "sun_sky.exr", sun_sky())
+    write_ply(out / "grass.ply", *grass())
+    write_vol(out / "smoke.vol", smoke_density())
     return out
 
 

@@ -74,7 +74,7 @@ def test_example_assets_are_what_the_script_writes(tmp_path):
     finally:
         sys.path.remove(str(SCENES))
     make_assets.main(tmp_path)
-    for name in ("torus.ply", "blob.obj"):
+    for name in ("torus.ply", "blob.obj", "grass.ply", "smoke.vol"):
         assert (tmp_path / name).read_bytes() == (SCENES / "assets" / name).read_bytes(), name
     import matplotlib.image as mpimg
 
@@ -83,6 +83,18 @@ def test_example_assets_are_what_the_script_writes(tmp_path):
     for name in ("sky.exr", "sun_sky.exr"):
         np.testing.assert_array_equal(read_rgb_exr(tmp_path / name), read_rgb_exr(SCENES / "assets" / name))
 
+
+
+@needs_examples
+@pytest.mark.parametrize("name", sorted(str(f.relative_to(SCENES)) for f in SCENES.rglob("*.xml")
+                                        if f.name != "materials.xml"))
+def test_every_shipped_scene_file_renders(mi_variant, name):
+    """Each scene file in scenes/ (the examples and the held-out scenes) passes the harness's checks and
+    renders a finite, non-black image with the sampler at a small size."""
+    import mitsuba as mi
+    fs = sources.prepare_file(sources.SceneSpec(str(SCENES / name)), 16, mi_variant)
+    img = np.array(mi.render(fs.load({"type": "vcsampler", "sample_count": 4}), spp=4, seed=1))
+    assert np.isfinite(img).all() and img.mean() > 1e-3, (name, float(img.mean()))
 
 @needs_examples
 def test_key_follows_every_file_the_scene_reads(mi_variant, tmp_path):

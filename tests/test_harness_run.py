@@ -240,3 +240,35 @@ def test_reference_cache_roundtrip(mi_variant, tmp_path):
                for b in range(2)]
     np.testing.assert_array_equal(img, np.mean(np.stack(batches), axis=0).astype(np.float32))
     assert meta["mse_estimate"] == pytest.approx(references.batch_mse(np.stack(batches))[0])
+
+
+def test_non_finite_references_and_renders_are_refused(mi_variant, tmp_path, monkeypatch):
+    """A reference with NaN or infinite pixels (Mitsuba's multijitter returns exactly 1.0 now and then,
+    which a volumetric path tracer's free-flight distance turns into inf) is refused with one line naming
+    the scene and the way out, before any sampler renders; so is a sampler's render with such pixels --
+    nothing of either is cached (it crashed the report before)."""
+    src = sources.BuiltinScene("soft_shadow", 16, mi_variant)
+    good = np.ones((16, 16, 3), np.float32)
+    bad = good.copy()
+    bad[3, 4, 1] = np.nan
+    meta = [{"spp_per_batch": 8, "render_s": 0.0}] * 2
+    with pytest.raises(ValueError, match=r"reference of scene 'soft_shadow' .* has 1 pixels that are NaN or inf"
+                                         r".*--ref-sampler independent"):
+        references.combine(src, "multijitter", [good, bad], meta)
+    assert references.combine(src, "multijitter", [good, good], meta)[0].shape == (16, 16, 3)
+    cfg = runner.EvalConfig(scenes=("soft_shadow",), samplers=("independent",), spp=(2,), seeds=2, size=16,
+                            ref_spp=32, ref_batches=2, out=str(tmp_path / "out"), cache=str(tmp_path / "cache"),
+                            jobs=1, progress=False)
+    real = runner.interrupt.render
+
+    def broken(scene, **kw):
+        img = np.array(real(scene, **kw))
+        if kw.get("spp") == 2 and kw.get("seed") == 1:
+            img[0, 0, 0] = np.inf
+        return img
+    monkeypatch.setattr(runner.interrupt, "render", broken)
+    with pytest.raises(ValueError, match=r"sampler 'independent' rendered 1 NaN or infinite pixels in scene "
+                                         r"'soft_shadow' at 2 spp \(seed 1\)"):
+        runner.run(cfg)
+    done = sorted(p.name for p in (tmp_path / "cache" / "renders").rglob("*.npz"))
+    assert done == ["spp2_seed0.npz"]

@@ -543,3 +543,22 @@ def test_white_arrangement_script(eval_script):
         assert np.array_equal(np.sort(w.values.reshape(w.masks, -1), 1), np.sort(s.values.reshape(s.masks, -1), 1))
     assert white.get(4).values_reversed is not None
     assert np.array_equal(mod.white_set(7).get(8).values, white.get(8).values)
+
+
+def test_box_translated_net_script(eval_script):
+    """eval/box_translated_net.py: the translation inside each box keeps the net (one point in every
+    elementary box), moves each point uniformly over its box, and the script runs end to end."""
+    mod = eval_script("box_translated_net")
+    from vcsampler.optimize import rotations as R
+    film, _ = R.count_bases(4, R.TrainingConfig())
+    a, b = film.box
+    u = np.random.default_rng(1).random((2000, 2))
+    sets = mod.box_translated(film, u)
+    boxes = (np.floor(sets[..., 0] * 2 ** a) * 2 ** b + np.floor(sets[..., 1] * 2 ** b)).astype(int)
+    want = (np.floor(film.points[:, 0] * 2 ** a) * 2 ** b + np.floor(film.points[:, 1] * 2 ** b)).astype(int)
+    assert (boxes == want[None]).all()  # each point stays in its own box: still a (0,2,2)-net
+    inside = (sets[:, 0] - np.floor(sets[:, 0] * 2 ** a) / 2 ** a) * 2 ** a  # position in the box, x
+    assert abs(inside.mean() - 0.5) < 0.02 and abs(np.mean(inside < 0.25) - 0.25) < 0.03
+    out = mod.main(["--count", "4", "--iterations", "20000"])
+    assert set(out) == {"digital shift (shipped)", "box translation", "lattice"}
+    assert all(v["heldout"] > 0 and all(x > 0 for x in v["plain"].values()) for v in out.values())

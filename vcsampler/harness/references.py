@@ -98,6 +98,13 @@ def render_batch(source, sampler: str, spp: int, batches: int, b: int, assets_di
 def combine(source, sampler: str, batch_images, batch_meta) -> tuple[np.ndarray, dict]:
     """The reference (mean of the batches) and its metadata, with the error estimate of :func:`batch_mse`."""
     stack = np.stack([np.asarray(i, dtype=np.float32) for i in batch_images])
+    bad = int(np.count_nonzero((~np.isfinite(stack)).any(axis=(0, -1))))
+    if bad:  # Mitsuba's multijitter, stratified and orthogonal can return exactly 1.0, which e.g. a
+        raise ValueError(  # free-flight distance -log(1 - u) turns into inf
+            f"the reference of scene {source.label!r} ({sampler}, {len(batch_images)} batches) has {bad} pixels "
+            f"that are NaN or infinite: the scene's integrator returned invalid samples with that sampler "
+            f"(Mitsuba's multijitter, stratified and orthogonal samplers can return exactly 1.0); render the "
+            f"reference with --ref-sampler independent, or give --reference")
     ref_mse, ref_rel = batch_mse(stack)
     used = batch_meta[0]["spp_per_batch"]
     meta = {"scene": source.label, "scene_key": source.key, "size": list(source.resolution),

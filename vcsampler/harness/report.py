@@ -182,6 +182,8 @@ def criteria(summary, config, samplers) -> list[dict]:
             logs = {p: [] for p in GEOMEAN_PEERS}
             for n in (int(x) for x in xs):
                 mine = _exact(summary, scene, v, "mse_blur1", n)
+                if mine is None:  # no finite measure (the runner refuses such renders)
+                    continue
                 if LOW[0] <= n <= LOW[1]:
                     peer = {s: e for s in others if (e := _exact(summary, scene, s, "mse_blur1", n)) is not None}
                     best = min(peer, key=lambda s: peer[s][0]) if peer else None

@@ -220,7 +220,11 @@ def reference_batch_task(cache: str, source, sampler: str, spp: int, batches: in
 def _reference_image(path):
     key = str(path)
     if key not in _REFS:
-        _REFS[key] = references.read_exr(path)[0]
+        img = references.read_exr(path)[0]
+        if not np.isfinite(img).all():  # a cache written before references were checked
+            raise ValueError(f"the cached reference {str(path)!r} has NaN or infinite pixels; delete it (and its "
+                             f"folder of batches) and run again with --ref-sampler independent")
+        _REFS[key] = img
     return _REFS[key]
 
 
@@ -250,6 +254,12 @@ def _render_seeds(cache, source, ref, entry, tag, dn, used, todo, requested, ref
         t0 = time.perf_counter()
         img = np.array(interrupt.render(sc, spp=used, seed=int(seed)), dtype=np.float32)[..., :3]
         elapsed = time.perf_counter() - t0
+        bad = int(np.count_nonzero(~np.isfinite(img).all(axis=-1)))
+        if bad:  # no measure of it would mean anything; stop before it is cached or averaged
+            raise ValueError(f"sampler {entry!r} rendered {bad} NaN or infinite pixels in scene {source.label!r} "
+                             f"at {used} spp (seed {seed}): the integrator returned invalid samples with it "
+                             f"(Mitsuba's multijitter, stratified and orthogonal samplers can return exactly "
+                             f"1.0); leave it out of --samplers for this scene")
         rec = {"scene": source.label, "sampler": entry, "spp": used, "spp_requested": list(requested),
                "seed": int(seed), "size": w if w == h else f"{w}x{h}", "time_s": elapsed, "code": tag}
         rec.update(metrics.measure(img, ref_img, SIGMAS, periods))
