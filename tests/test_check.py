@@ -397,3 +397,17 @@ def test_vcsampler_passes_the_battery_with_either_shading_set_at_4_spp(shading_s
     rep = check_sampler({"type": "vcsampler", "shading_set": shading_set}, spp=4, dims=16, seeds=60, width=8,
                         height=8)
     assert rep.passed, rep.format_table()
+
+
+def test_zsobol_seeds_correlate_unless_the_ordering_is_seeded():
+    """pbrt-v4's ZSobol keys its Z-order by the dimension only, and the hash-based Owen scramble's top
+    bits by a few seed bits: two render seeds often give a pixel nearly the same points
+    (seed-duplicates fails, |r| 0.73 over 200 seeds).  ordering=seeded hashes the round key into the
+    digit permutations: the battery passes, seed tests included (200 seeds, 8x8 px, 16 spp; the
+    thresholds are the battery's)."""
+    from vcsampler.check import check_sampler
+    pbrt = check_sampler({"type": "zsobol"}, spp=16, dims=16, seeds=200, width=8, height=8)
+    seeded = check_sampler({"type": "zsobol", "ordering": "seeded"}, spp=16, dims=16, seeds=200, width=8, height=8)
+    (dup,) = [r for r in pbrt.results if r.family == "seed-duplicates"]
+    assert dup.status == FAIL and dup.effect > 0.5
+    assert seeded.passed, seeded.format_table()

@@ -20,8 +20,10 @@ DESCRIPTION = (
     "'mitsuba' command cannot load Python plugins). --sampler replaces the first sensor's sampler by "
     "SPEC, 'name[:key=value,...]' or a JSON object, keeping the scene's sample_count and seed (other "
     "properties of the old sampler are dropped, since they belong to its type). The same scene, options "
-    "and seed give the same image in every run (at very high sample counts, 65536 spp, to float rounding: "
-    "Mitsuba then accumulates a pixel's samples from several threads, with any sampler).")
+    "and seed give the same image in every run with -j 1; with several threads the last bits of some "
+    "pixels can vary where Mitsuba adds one pixel's samples from several threads, with any sampler: with "
+    "a reconstruction filter wider than a pixel (Mitsuba's default Gaussian) and at very high sample "
+    "counts (65536 spp); a box filter at ordinary counts gives the same bytes.")
 
 #: sampler properties kept when --sampler replaces the scene's sampler
 SAMPLER_KEEP = ("sample_count", "seed")

@@ -14,6 +14,11 @@
    - int >= 0
    - 0
    - sampler seed, combined with the render seed
+ * - ``ordering``
+   - ``pbrt``, ``seeded``
+   - ``pbrt``
+   - the random Z-order: ``pbrt`` as pbrt-v4 (the same for every seed), or ``seeded`` (one per render
+     seed and pass, so that renders at different seeds are independent; below)
  * - ``film_width``, ``film_height``, ``film_offset_x``, ``film_offset_y``, ``block_size``
    - int
    - set by ``vcsampler.bind``
@@ -44,6 +49,17 @@ bits: ``2 * log2(resolution) + log2(spp) <= 32`` (e.g. 2048^2 pixels with 1024 s
 
 Hashes are this package's lowbias32 (:mod:`vcsampler.samplers.hashing`), so the bits differ from
 pbrt-v4's, not the distribution.
+
+**Seeds.**  In pbrt-v4 the seed enters only the Owen scrambles: the digit permutations of the Z-order
+hash the digits above and the dimension, so every seed gives each pixel the same block of the
+sequence, and the hash-based scramble's top output bits depend on a few bits of its seed (the
+top one is the input's top bit xor the seed's lowest bit) -- the coarse structure that decides most of
+a low-count error takes a few dozen values per dimension.  Two render seeds then often give a pixel
+nearly the same points, and their images correlate (``vcsampler check``: seed-duplicates |r| up to
+0.73, where independent seeds give 0.01-0.06), which averaging seeds, or an interval computed from
+seeds, does not expect.  ``ordering=seeded`` adds the round key (seed property, render seed, pass) to
+the digit permutations' hash: each seed its own random Z-order, as random as pbrt's fixed one for a
+single render (so the same error distribution per render) and independent across seeds.
 """
 from __future__ import annotations
 
@@ -53,7 +69,7 @@ import numpy as np
 
 from ..points.sobol import reverse_bits32, sobol_2
 from . import hashing
-from .base import ScreenParameters, ScreenSampler
+from .base import PropertyReader, ScreenParameters, ScreenSampler
 
 #: the 24 permutations of (0, 1, 2, 3), flattened: entry 4 p + d is permutation p applied to digit d
 DIGIT_PERMUTATIONS = np.array(list(permutations(range(4))), dtype=np.uint32).ravel()
@@ -97,10 +113,15 @@ class ZSobolLayout:
                              f"Morton index; at most 32 bits are supported (2*log2(resolution) + log2(spp) <= 32)")
 
 
-def shuffled_index(ops, perms, layout: ZSobolLayout, m, dim):
+#: the choices of the property ``ordering``
+ORDERINGS = ("pbrt", "seeded")
+
+
+def shuffled_index(ops, perms, layout: ZSobolLayout, m, dim, okey=0):
     """Ahmed and Wonka's randomly ordered Morton index: each base-4 digit permuted by a hash of the
-    digits above it and of the dimension; odd ``log2 spp``: the last bit flipped by a hash bit."""
-    dmul = dim * DIM_MULT
+    digits above it and of the dimension (and of ``okey``: 0 for pbrt-v4's ordering, the round key for
+    ``ordering=seeded``); odd ``log2 spp``: the last bit flipped by a hash bit."""
+    dmul = (dim * DIM_MULT) ^ okey
     idx = m & 0
     for i in range(layout.digits - 1, layout.odd - 1, -1):
         shift = 2 * i - layout.odd
@@ -113,14 +134,14 @@ def shuffled_index(ops, perms, layout: ZSobolLayout, m, dim):
     return idx
 
 
-def value_1d(ops, perms, layout, rkey, dim, m):
-    idx = shuffled_index(ops, perms, layout, m, dim)
+def value_1d(ops, perms, layout, rkey, dim, m, okey=0):
+    idx = shuffled_index(ops, perms, layout, m, dim, okey)
     seed = hashing.combine(rkey, dim)
     return owen_scramble(ops.brev(idx), seed, ops.brev)
 
 
-def value_2d(ops, perms, layout, rkey, dim, m):
-    idx = shuffled_index(ops, perms, layout, m, dim)
+def value_2d(ops, perms, layout, rkey, dim, m, okey=0):
+    idx = shuffled_index(ops, perms, layout, m, dim, okey)
     s0 = hashing.combine(rkey, dim)
     s1 = hashing.mix32(s0 ^ hashing.SALT_D)
     x = owen_scramble(ops.brev(idx), s0, ops.brev)
@@ -133,7 +154,16 @@ class ZSobolSampler(ScreenSampler):
 
     PLUGIN = "zsobol"
 
-    def _configure(self, params: ScreenParameters) -> None:
+    @classmethod
+    def read_parameters(cls, props: PropertyReader) -> tuple:
+        ordering = props.get("ordering", ORDERINGS[0])
+        if ordering not in ORDERINGS:
+            raise ValueError(f"zsobol: property 'ordering' must be one of {', '.join(map(repr, ORDERINGS))}, "
+                             f"got {ordering!r}")
+        return ScreenParameters.read(props), ordering
+
+    def _configure(self, params: tuple) -> None:
+        params, self.ordering = params
         ScreenSampler._configure(self, params)
         mi = self.mi
         self._tables.perms = self._ops.table(DIGIT_PERMUTATIONS)
@@ -160,12 +190,17 @@ class ZSobolSampler(ScreenSampler):
     def _global_index(self):
         return (self._morton << self._layout.log2_spp) | self._sample_index()
 
+    def _okey(self):
+        return self._rkey if self.ordering == "seeded" else 0
+
     def _sample_1d(self):
         d = self._dim
         self._dim = d + 1
-        return value_1d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index())
+        return value_1d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index(),
+                        self._okey())
 
     def _sample_2d(self):
         d = self._dim
         self._dim = d + 2
-        return value_2d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index())
+        return value_2d(self._ops, self._tables.perms, self._layout, self._rkey, d, self._global_index(),
+                        self._okey())
