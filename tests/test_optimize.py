@@ -1,5 +1,6 @@
 """The rotation-mask optimiser: integrands, the energy and its swap updates, masks, files, uniformity."""
 import json
+import time
 
 import numpy as np
 import pytest
@@ -292,6 +293,21 @@ def test_rotation_set_file_roundtrip_and_errors(tmp_path):
         load_rotations(tmp_path / "cut.npz")
     with pytest.raises(FileNotFoundError):
         load_rotations(tmp_path / "missing.npz")
+    (tmp_path / "adir.npz").mkdir()
+    with pytest.raises(RotationFileError, match="is a folder"):
+        load_rotations(tmp_path / "adir.npz")
+    (tmp_path / "text.npz").write_text("not masks")
+    with pytest.raises(RotationFileError, match=r"not an \.npz file") as err:
+        load_rotations(tmp_path / "text.npz")
+    assert "allow_pickle" not in str(err.value)
+    # a count whose masks have another side than the file's (the plugin indexes pixels by the file's side)
+    with np.load(path) as z:
+        mixed = {k: z[k] for k in z.files}
+    cfg_small = dict(json.loads(str(mixed["config"])), side=8)
+    mixed["config"] = np.array(json.dumps(cfg_small))
+    np.savez(tmp_path / "mixed.npz", **mixed)
+    with pytest.raises(RotationFileError, match=r"the masks for \d+ spp are 16x16, the file's side is 8"):
+        load_rotations(tmp_path / "mixed.npz")
 
 
 @pytest.mark.parametrize("kw,match", [({"side": 12}, "side"), ({"masks": 0}, "masks"), ({"sigma": 0}, "sigma"),
@@ -434,14 +450,28 @@ def test_optimize_command(tmp_path, capsys):
     rset = load_rotations(out)
     assert rset.get(4).reversed is None and rset.get(8).values_reversed.shape == (1, 16, 16)
     assert "reversed lattice at [8]" in capsys.readouterr().out
-    for args, word in ((["--counts", "2-x"], "--counts"), (["--side", "12"], "side"), (["-o", str(tmp_path / "r.txt")],
-                       "--output"), (["--masks", "0"], "masks"), (["--counts", "5000"], "sample count"),
-                       (["--reversed", "6"], "--reversed: reversed_counts must be powers of two"),
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "logs" / "bad.json").mkdir(parents=True)
+    for args, word in ((["--counts", "2-x"], "--counts: expected"), (["--side", "12"], "--side must be"),
+                       (["-o", str(tmp_path / "r.txt")], "--output must end in .npz"),
+                       (["-o", str(tmp_path / "afile" / "bad.npz")], "--output"),
+                       (["-o", str(tmp_path / "logs" / "bad.npz")], "--output's log file (beside it)"),
+                       (["--masks", "0"], "--masks must be"), (["--masks-1d", "-1"], "--masks-1d must be"),
+                       (["--counts", "5000"], "--counts: counts must be in [1, 4096]"),
+                       (["--counts", "1-2000000000"], "--counts: counts must be in [1, 4096]"),
+                       (["--counts", "4-2"], "got '4-2'"), (["--counts", "-3"], "got '-3'"),
+                       (["--seed", str(1 << 62)], "--seed must be an integer in [0, 4294967295]"),
+                       (["--sigma", "100"], "--sigma must be at most 8"), (["-j", "1000"], "--jobs must be"),
+                       (["--counts", "6", "--reversed", "6"], "--reversed must be powers of two"),
+                       (["--counts", "4", "--reversed", "8"], "--reversed: 8 not among --counts"),
+                       (["--counts", "4", "--masks", "1", "--reversed", "4"], "--reversed needs --masks >= 2"),
                        (["--reversed", "x"], "--reversed: expected")):
         argv = ["optimize", "-o", str(tmp_path / "bad.npz"), "--side", "16", "--iterations", "10", *args]
-        assert main(argv) == 2
-        assert word in capsys.readouterr().err
-        assert not (tmp_path / "bad.npz").exists()
+        t0 = time.perf_counter()
+        assert main(argv) == 2, args
+        assert word in capsys.readouterr().err, args
+        assert time.perf_counter() - t0 < 20, args  # refused before the work (it would take minutes)
+        assert not (tmp_path / "bad.npz").exists() and not list(tmp_path.rglob("bad.npz")), args
 
 
 def test_base_sets_script_light_selection(eval_script):

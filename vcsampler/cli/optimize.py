@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import json
 import time
-from pathlib import Path
 
 HELP = "optimise the rotation masks of the vcsampler plugin (blue-noise error at each sample count)"
 DESCRIPTION = (
@@ -17,30 +16,35 @@ DESCRIPTION = (
     "Use the file with <string name=\"rotation_masks\" value=\"FILE\"/> in the sampler.")
 
 
-def parse_counts(text: str) -> list[int]:
-    """``"1-16,32,64"`` -> ``[1, ..., 16, 32, 64]``; ValueError naming ``--counts`` otherwise."""
+def parse_counts(text: str, name: str = "--counts") -> list[int]:
+    """``"1-16,32,64"`` -> ``[1, ..., 16, 32, 64]``; ValueError naming ``name`` otherwise (every count,
+    and both ends of a range before it is expanded, in ``[1, MAX_COUNT]``)."""
+    from ..optimize.rotations import MAX_COUNT
     out = []
     for part in str(text).split(","):
         part = part.strip()
         try:
-            if "-" in part:
-                lo, hi = (int(x) for x in part.split("-", 1))
-                if lo > hi:
-                    raise ValueError
-                out.extend(range(lo, hi + 1))
-            else:
-                out.append(int(part))
+            lo, hi = (int(x) for x in part.split("-", 1)) if "-" in part[1:] else (int(part), int(part))
         except ValueError:
-            raise ValueError(f"--counts: expected comma-separated counts or ranges such as '1-64,128,256', "
+            raise ValueError(f"{name}: expected comma-separated counts or ranges such as '1-64,128,256', "
                              f"got {part!r}") from None
+        if lo > hi or not (1 <= lo and hi <= MAX_COUNT):
+            raise ValueError(f"{name}: counts must be in [1, {MAX_COUNT}] (ranges low-high), got {part!r}")
+        out.extend(range(lo, hi + 1))
     return out
+
+
+#: TrainingConfig's field names -> the options that set them (for the error lines)
+OPTION_OF = {"side": "--side", "masks": "--masks", "masks_1d": "--masks-1d", "sigma": "--sigma",
+             "iterations": "--iterations", "seed": "--seed", "reversed_counts": "--reversed"}
 
 
 def add_arguments(p):
     from ..optimize.rotations import DEFAULT_COUNTS, TrainingConfig
     d = TrainingConfig()
     default_counts = f"1-64,{','.join(str(n) for n in DEFAULT_COUNTS if n > 64)}"
-    p.add_argument("-o", "--output", default="rotations.npz", help="output file (.npz)")
+    p.add_argument("-o", "--output", default="rotations.npz",
+                   help="output file (.npz); its log (timings, energies per mask) is written beside it as .json")
     p.add_argument("--counts", default=default_counts,
                    help="sample counts to optimise: comma-separated counts and ranges, each in [1, 4096]")
     p.add_argument("--side", type=int, default=d.side, help="mask side M, a power of two in [8, 256]")
@@ -48,7 +52,8 @@ def add_arguments(p):
                    help="masks per count (>= 1): mask 0 for the film position, the rest for other 2D dimensions")
     p.add_argument("--masks-1d", type=int, default=d.masks_1d,
                    help="1D masks per count (>= 0; 0: the 1D dimensions read the rank mask, as in the shipped set)")
-    p.add_argument("--sigma", type=float, default=d.sigma, help="screen-space Gaussian of the energy, pixels (> 0)")
+    p.add_argument("--sigma", type=float, default=d.sigma,
+                   help="screen-space Gaussian of the energy, pixels (> 0, at most 8; the time grows as sigma^2)")
     p.add_argument("--iterations", type=int, default=d.iterations, help="proposed swaps per mask (>= 0)")
     p.add_argument("--nets", choices=("film", "all", "none"), default=d.nets,
                    help="which 2D dimensions move a searched (0,m,2)-net instead of the lattice at the powers of two "
@@ -57,34 +62,45 @@ def add_arguments(p):
     p.add_argument("--net-check", action="store_true",
                    help="keep a film net only where its optimised mask also has the lower held-out blurred energy "
                         "(the previous shipped set: a film net at 4 spp only)")
-    p.add_argument("--reversed", default=",".join(map(str, d.reversed_counts)) or "none", metavar="COUNTS",
-                   help="counts (powers of two >= 4, comma-separated, or 'none') whose shading masks are also made "
-                        "for the reversed lattice, which the plugin moves instead of the lattice in scenes whose "
-                        "emitters sample no image (its property shading_set)")
-    p.add_argument("--seed", type=int, default=d.seed, help="seed of integrands, initial masks and search (>= 0)")
-    p.add_argument("-j", "--jobs", type=int, default=2, help="worker processes (>= 1)")
+    p.add_argument("--reversed", default=None, metavar="COUNTS",
+                   help="counts (powers of two >= 4 among --counts, comma-separated, or 'none') whose shading masks "
+                        "are also made for the reversed lattice, which the plugin moves instead of the lattice in "
+                        "scenes whose emitters sample no image (its property shading_set); default: "
+                        f"{','.join(map(str, d.reversed_counts)) or 'none'}, those of them among --counts, with "
+                        "--masks >= 2")
+    p.add_argument("--seed", type=int, default=d.seed,
+                   help="seed of integrands, initial masks and search (an integer in [0, 2^32 - 1])")
+    p.add_argument("-j", "--jobs", type=int, default=2, help="worker processes (an integer in [1, 256])")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
 def run(args) -> int:
+    from ..io import check_output
     from ..optimize.rotations import TrainingConfig, optimize_rotations
+    from . import check_jobs
 
-    out = Path(args.output)
-    if out.suffix.lower() != ".npz":
-        raise ValueError(f"--output must end in .npz, got {out.name!r}")
-    if out.exists() and out.is_dir():
-        raise ValueError(f"--output {str(out)!r} is a folder")
+    out = check_output(args.output, "--output", (".npz",))  # before minutes of work: the file and its log
+    log = check_output(out.with_suffix(".json"), "--output's log file (beside it)", (".json",))
     counts = parse_counts(args.counts)
-    try:
-        rev = () if args.reversed.strip().lower() == "none" else tuple(parse_counts(args.reversed))
-    except ValueError as exc:
-        raise ValueError(str(exc).replace("--counts", "--reversed", 1)) from None
+    check_jobs(args.jobs)
+    default_rev = TrainingConfig().reversed_counts
+    if args.reversed is None:  # the default: those of its counts being built, where there are shading masks
+        rev = tuple(n for n in default_rev if n in counts) if args.masks >= 2 else ()
+    else:
+        rev = () if args.reversed.strip().lower() == "none" else tuple(parse_counts(args.reversed, "--reversed"))
+        missing = [n for n in rev if n not in counts]
+        if missing:
+            raise ValueError(f"--reversed: {', '.join(map(str, missing))} not among --counts")
+        if rev and args.masks < 2:
+            raise ValueError("--reversed needs --masks >= 2 (the reversed lattice has masks for the dimensions "
+                             "after the film's)")
     try:
         cfg = TrainingConfig(side=args.side, masks=args.masks, masks_1d=args.masks_1d, sigma=args.sigma,
                              iterations=args.iterations, seed=args.seed, nets=args.nets,
                              net_check=args.net_check, reversed_counts=rev)
     except ValueError as exc:
-        raise ValueError(f"--reversed: {exc}" if "reversed_counts" in str(exc) else str(exc)) from None
+        field_, _, rest = str(exc).partition(" must ")
+        raise ValueError(f"{OPTION_OF[field_]} must {rest}" if field_ in OPTION_OF and rest else str(exc)) from None
     t0 = time.perf_counter()
     rset = optimize_rotations(counts, cfg, jobs=args.jobs, progress=not args.no_progress)
     elapsed = time.perf_counter() - t0
@@ -100,7 +116,6 @@ def run(args) -> int:
     if drop:
         print(f"filtered-error energy below the void-and-cluster start: {100 * min(drop):.0f}-"
               f"{100 * max(drop):.0f} % (median {100 * sorted(drop)[len(drop) // 2]:.0f} %)")
-    log = out.with_suffix(".json")
     from ..io import write_text
     write_text(log, json.dumps({"seconds": elapsed, "jobs": args.jobs, "stats": stats}, indent=1))
     return 0

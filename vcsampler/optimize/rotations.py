@@ -103,6 +103,10 @@ MAX_COUNT = 4096
 DATA_FILE = "rotations.npz"
 
 
+#: the largest training seed (the annealer derives 64-bit seeds from it) and energy filter width (pixels)
+MAX_SEED, MAX_SIGMA = (1 << 32) - 1, 8.0
+
+
 class RotationFileError(ValueError):
     """A rotation-mask file that is truncated, foreign, of another version, or holds a non-permutation."""
 
@@ -158,6 +162,8 @@ class TrainingConfig:
         for name in ("film_latin", "net_check"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        if self.sigma > MAX_SIGMA:  # the energy's kernel grows as sigma^2 (sigma 100 did not finish)
+            raise ValueError(f"sigma must be at most {MAX_SIGMA} pixels, got {self.sigma!r}")
         check_nets(self.nets)
         rc = self.reversed_counts
         if isinstance(rc, (list, tuple)):
@@ -170,6 +176,8 @@ class TrainingConfig:
         if self.masks_1d and self.steps_1d + self.waves_1d == 0:
             raise ValueError("steps_1d + waves_1d must be at least 1 when masks_1d > 0")
         check_seed(self.seed)
+        if self.seed > MAX_SEED:  # the annealer's seeds are derived from it in 64-bit integers
+            raise ValueError(f"seed must be an integer in [0, {MAX_SEED}], got {self.seed!r}")
 
 
 def _check_count(n) -> int:
@@ -500,16 +508,22 @@ def _parse(source, label: str) -> RotationSet:
                 vr = np.array(z[f"masksrev_{n}"]) if f"masksrev_{n}" in z.files else None
                 by[int(n)] = RotationMasks(int(n), np.array(z[f"masks_{n}"]), bases[0], bases[1], v1, bases[2],
                                            vr).check()
+                if by[int(n)].side != cfg.side:  # the plugin indexes every count's masks by the file's side
+                    raise RotationFileError(f"{label}: the masks for {n} spp are {by[int(n)].side}x"
+                                            f"{by[int(n)].side}, the file's side is {cfg.side}")
     except RotationFileError:
         raise
     except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
-        raise RotationFileError(f"{label}: cannot read a rotation-mask file ({exc})") from None
+        why = "not an .npz file" if "allow_pickle" in str(exc) else str(exc)  # numpy's advice is not ours
+        raise RotationFileError(f"{label}: cannot read a rotation-mask file ({why})") from None
     return RotationSet(cfg, by)
 
 
 def load_rotations(path) -> RotationSet:
     """Read a file written by :meth:`RotationSet.save`; :class:`RotationFileError` if it is not one."""
     path = Path(path)
+    if path.is_dir():
+        raise RotationFileError(f"rotation-mask file {str(path)!r} is a folder")
     if not path.is_file():
         raise FileNotFoundError(f"rotation-mask file {str(path)!r} does not exist")
     return _parse(path, str(path))
