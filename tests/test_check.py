@@ -349,6 +349,18 @@ def test_cli_exit_status_and_json(jit_variant, tmp_path, capsys):
     assert main(["check", "--sampler", "no_such_sampler", "--seeds", "2"]) == 2
 
 
+def test_a_film_binding_in_the_spec_must_be_the_battery_film(jit_variant, capsys):
+    """check sets the film of the plugins from --width / --height; a spec with another film binding is
+    refused (it was silently replaced), the same one is fine."""
+    from vcsampler.check.draw import sampler_dict
+    from vcsampler.cli import main
+    spec = '{"type": "vcsampler", "film_width": 4, "film_height": 4}'
+    assert main(["check", "--sampler", spec, "--seeds", "2", "--dims", "2"]) == 2
+    assert "film_width=4, film_height=4 is not the battery's film, 8x8 px" in capsys.readouterr().err
+    assert sampler_dict(spec.replace("4,", "8,").replace("4}", "8}"), 4, 8, 8)["film_width"] == 8
+    assert sampler_dict({"type": "vcsampler", "film_offset_x": 0}, 4, 8, 8)["film_height"] == 8
+
+
 def test_detection_power_and_report_roundtrip():
     # the known-answer configuration: delta 0.012, per-seed sd 0.005, 40 seeds, 295 tests
     assert check.detection_power(0.012, 0.005, 40, 295) > 0.999

@@ -221,10 +221,31 @@ def test_cli_writes_lights_and_picture(tmp_path, sky):
     import json
     assert len(json.loads((tmp_path / "m.json").read_text())) == 8
     assert not (tmp_path / "m.png").exists()
-    # a wrong-shaped EXR: a clean error (exit 2), nothing written
+    # a grey map (one Y channel, which Mitsuba's envmap reads too) is read as grey RGB; an EXR without
+    # colour or luminance channels is a clean error (exit 2), nothing written
     import OpenEXR
-    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
-                      {"Y": np.ones((8, 16), np.float32)}) as f:
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    with OpenEXR.File(header, {"Y": np.ones((8, 16), np.float32)}) as f:
         f.write(str(tmp_path / "gray.exr"))
-    assert main(["envlights", str(tmp_path / "gray.exr"), "-o", str(tmp_path / "g.xml")]) == 2
-    assert not (tmp_path / "g.xml").exists()
+    assert main(["envlights", str(tmp_path / "gray.exr"), "--count", "8", "-o", str(tmp_path / "g.xml")]) == 0
+    np.testing.assert_array_equal(E.read_envmap(tmp_path / "gray.exr"), np.ones((8, 16, 3), np.float32))
+    with OpenEXR.File(header, {"Z": np.ones((8, 16), np.float32)}) as f:
+        f.write(str(tmp_path / "depth.exr"))
+    assert main(["envlights", str(tmp_path / "depth.exr"), "-o", str(tmp_path / "d.xml")]) == 2
+    assert not (tmp_path / "d.xml").exists()
+
+
+def test_cli_option_errors_name_the_option(tmp_path, capsys):
+    """Every option out of range is one line naming the option and its range, before any work."""
+    from vcsampler.cli import main
+    out = tmp_path / "l.xml"
+    for args, line in ((["--mask-size", "1"], "--mask-size: each side must be an integer in [2, 4096], got 1"),
+                       (["--clamp", "0"], "--clamp must be a number > 0, got 0.0"),
+                       (["--count", "0"], "--count must be an integer >= 1, got 0"),
+                       (["--blur", "nan"], "--blur must be a number >= 0, got nan"),
+                       (["--mask-sigma", "-1"], "--mask-sigma must be a number > 0"),
+                       (["--seed", "-1"], "--seed must be an integer >= 0"),
+                       (["--method", "median_cut", "--footprint"], "--method median_cut does not use it")):
+        assert main(["envlights", "sky", "-o", str(out), *args]) == 2, args
+        assert line in capsys.readouterr().err, args
+        assert not out.exists()

@@ -241,7 +241,9 @@ def write_rgb_exr(path, img) -> Path:
 
 
 def read_rgb_exr(path, what: str = "image") -> np.ndarray:
-    """The ``R``, ``G``, ``B`` channels of an OpenEXR file as ``float32 (H, W, 3)`` (``A`` is ignored).
+    """The ``R``, ``G``, ``B`` channels of an OpenEXR file as ``float32 (H, W, 3)`` (``A`` is ignored); a
+    file with only a luminance channel ``Y`` (a grey image, as Mitsuba's monochrome variants write and
+    its ``envmap`` emitter reads) as grey RGB.
 
     Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming the file (as ``what``)
     for one that is not OpenEXR, cannot be read, lacks a channel or has planes of different sizes.
@@ -258,8 +260,11 @@ def read_rgb_exr(path, what: str = "image") -> np.ndarray:
     except Exception as exc:
         raise ValueError(f"{what} {str(path)!r} is not a readable OpenEXR file ({exc})") from None
     missing = [c for c in "RGB" if c not in channels]
+    if missing and "Y" in channels and not set("RGB") & set(channels):
+        channels.update(R=channels["Y"], G=channels["Y"], B=channels["Y"])
+        missing = []
     if missing:
-        raise ValueError(f"{what} {str(path)!r} needs R, G and B channels; it has "
+        raise ValueError(f"{what} {str(path)!r} needs R, G and B channels (or Y alone); it has "
                          f"{', '.join(sorted(channels)) or 'none'}")
     planes = [channels[c] for c in "RGB"]
     if any(p.ndim != 2 for p in planes) or len({p.shape for p in planes}) != 1:

@@ -54,7 +54,8 @@ def sampler_dict(spec: str | dict, spp: int, width: int, height: int) -> dict:
     :mod:`vcsampler.samplers.spec`, or a dict) with ``sample_count = spp``.
 
     Our screen-space plugins get ``film_width`` / ``film_height`` (Mitsuba does not tell samplers the
-    film size); an explicit ``sample_count`` or film size in a dict ``spec`` is overridden.
+    film size); an explicit ``sample_count`` in a dict ``spec`` is overridden, a film binding in the spec
+    that differs from ``width`` x ``height`` (or has an offset) is refused.
     """
     if isinstance(spec, str):
         name, opts = parse_sampler(spec)
@@ -65,6 +66,12 @@ def sampler_dict(spec: str | dict, spp: int, width: int, height: int) -> dict:
         raise ValueError(f"sampler: expected a plugin name or a Mitsuba dict with a 'type', got {spec!r}")
     d["sample_count"] = int(spp)
     if d["type"] in PLUGINS:
+        given = {k: d[k] for k in ("film_width", "film_height", "film_offset_x", "film_offset_y") if k in d}
+        want = {"film_width": int(width), "film_height": int(height), "film_offset_x": 0, "film_offset_y": 0}
+        if any(v != want[k] for k, v in given.items()):
+            shown = ", ".join(f"{k}={v}" for k, v in given.items())
+            raise ValueError(f"sampler {d['type']!r}: {shown} is not the battery's film, {width}x{height} px from "
+                             f"(0, 0): leave the film binding out, or set the film with --width and --height")
         d["film_width"], d["film_height"] = int(width), int(height)
     return d
 

@@ -53,6 +53,24 @@ def run(args) -> int:
         raise ValueError(f"--png-width must be >= 16, got {args.png_width}")
     if args.mask_size is not None and len(args.mask_size) not in (1, 2):
         raise ValueError(f"--mask-size takes one or two integers, got {len(args.mask_size)}")
+    if args.mask_size is not None and any(not 2 <= m <= 4096 for m in args.mask_size):
+        sides = " ".join(map(str, args.mask_size))
+        raise ValueError(f"--mask-size: each side must be an integer in [2, 4096], got {sides}")
+
+    def finite(v):
+        return v == v and abs(v) != float("inf")
+    checks = (("--count", args.count, args.count >= 1, "an integer >= 1"),
+              ("--seed", args.seed, args.seed >= 0, "an integer >= 0"),
+              ("--blur", args.blur, finite(args.blur) and args.blur >= 0, "a number >= 0"),
+              ("--clamp", args.clamp, args.clamp is None or (finite(args.clamp) and args.clamp > 0), "a number > 0"),
+              ("--mask-sigma", args.mask_sigma, finite(args.mask_sigma) and args.mask_sigma > 0, "a number > 0"),
+              ("--mask-seed", args.mask_seed, args.mask_seed >= 0, "an integer >= 0"))
+    for flag, value, ok, allowed in checks:
+        if not ok:
+            raise ValueError(f"{flag} must be {allowed}, got {value}")
+    if args.footprint and args.method == "median_cut":
+        raise ValueError("--footprint draws each light's direction inside its texel; --method median_cut "
+                         "does not use it (choose one)")
     img = envmap.sky_envmap() if args.map == "sky" else envmap.read_envmap(args.map)
     mask = None
     if args.method == "dither" and (args.mask_size is not None or args.mask_sigma != 1.5 or args.mask_seed != 0):
