@@ -190,9 +190,11 @@ def _write_raw(path, channels):
 
 
 def test_wrong_exr_files_raise(tmp_path):
-    _write_raw(tmp_path / "gray.exr", {"Y": np.ones((8, 16), np.float32)})
-    with pytest.raises(ValueError, match="R, G and B"):
-        E.read_envmap(tmp_path / "gray.exr")
+    _write_raw(tmp_path / "depth.exr", {"Z": np.ones((8, 16), np.float32)})
+    with pytest.raises(ValueError, match=r"R, G and B channels \(or Y alone\); it has Z"):
+        E.read_envmap(tmp_path / "depth.exr")
+    _write_raw(tmp_path / "gray.exr", {"Y": np.full((8, 16), 2.0, np.float32)})  # a grey map: grey RGB
+    np.testing.assert_array_equal(E.read_envmap(tmp_path / "gray.exr"), np.full((8, 16, 3), 2.0, np.float32))
     _write_raw(tmp_path / "tiny.exr", {"RGB": np.ones((2, 4, 3), np.float32)})
     with pytest.raises(ValueError, match="at least 3 rows"):
         E.read_envmap(tmp_path / "tiny.exr")
