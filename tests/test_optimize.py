@@ -592,3 +592,15 @@ def test_box_translated_net_script(eval_script):
     out = mod.main(["--count", "4", "--iterations", "20000"])
     assert set(out) == {"digital shift (shipped)", "box translation", "lattice"}
     assert all(v["heldout"] > 0 and all(x > 0 for x in v["plain"].values()) for v in out.values())
+
+
+def test_film_order_script(eval_script, tmp_path):
+    """eval/film_order.py: the padding reaches 8 of the 24 permutations of 4 (all of 2), and the reordered
+    file keeps every count's masks and the 4-spp film net's points, in the new order."""
+    mod = eval_script("film_order")
+    assert mod.reachable_permutations(2, 2000) == 2 and mod.reachable_permutations(4, 20000) == 8
+    out = mod.main(["-o", str(tmp_path / "f.npz")])
+    assert len(out["quadrants"]) == 4 and len(set(out["quadrants"])) == 4  # one point per quadrant: a net
+    new, old = load_rotations(tmp_path / "f.npz"), default_rotations()
+    assert all(np.array_equal(new.get(n).values, old.get(n).values) for n in old.counts)
+    assert np.array_equal(new.get(4).film.points, old.get(4).film.points[list(mod.ORDER)])
