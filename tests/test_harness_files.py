@@ -408,3 +408,31 @@ def test_eval_on_a_scene_file_without_a_sampler(mi_variant, tmp_path):
     assert res.returncode == 0, (res.returncode, res.stderr[-3000:])
     assert "## Scene `bare`" in (out / "report.md").read_text()
     assert len((out / "measurements.csv").read_text().splitlines()) == 1 + 2
+
+
+def test_eval_on_a_window_without_error_and_other_refusals(mi_variant, tmp_path, capsys):
+    """A crop that sees only a constant sky renders without error for every sampler: the report is
+    written (ratios n/a, no ZeroDivisionError); a -D key given twice (Mitsuba takes the last, the cache
+    key did not see the order) and --crop with a built-in scene are one-line errors."""
+    from vcsampler.cli import main
+    scene = tmp_path / "sky.xml"
+    scene.write_text('<scene version="3.0.0"><integrator type="path"/><default name="d" value="3"/>'
+                     '<sensor type="perspective"><float name="fov" value="30"/>'
+                     '<transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>'
+                     '<film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/>'
+                     '<rfilter type="box"/></film></sensor>'
+                     '<shape type="sphere"><float name="radius" value="0.$d"/><bsdf type="diffuse"/></shape>'
+                     '<emitter type="constant"/></scene>')
+    common = ["--samplers", "independent,vcsampler,zsobol", "--spp", "1,4", "--seeds", "2", "--size", "32",
+              "--ref-spp", "64", "--ref-batches", "2", "-j", "1", "--no-progress", "--no-battery", "--no-envlights",
+              "--no-denoise"]
+    out = tmp_path / "out"
+    assert main(["eval", "-o", str(out), "--scene", str(scene), "--crop", "0", "0", "8", "8", *common]) == 0
+    text = (out / "report.md").read_text()
+    assert "n/a (no error measured)" in text and "None" not in text
+    assert main(["eval", "-o", str(tmp_path / "o2"), "--scene", str(scene), "-D", "d=2", "-D", "d=3", *common]) == 2
+    assert "-D d is given more than once" in capsys.readouterr().err
+    assert main(["eval", "-o", str(tmp_path / "o3"), "--scene", str(scene), "--scene", "cornell", "--crop", "0", "0",
+                 "8", "8", *common]) == 2
+    assert "--crop applies to --scene files, not to the built-in scenes (cornell)" in capsys.readouterr().err
+    assert not (tmp_path / "o2").exists() and not (tmp_path / "o3").exists()

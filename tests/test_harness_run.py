@@ -272,3 +272,14 @@ def test_non_finite_references_and_renders_are_refused(mi_variant, tmp_path, mon
         runner.run(cfg)
     done = sorted(p.name for p in (tmp_path / "cache" / "renders").rglob("*.npz"))
     assert done == ["spp2_seed0.npz"]
+
+
+def test_report_header_names_the_references_really_used():
+    """The header's reference count is the metadata's (samplers round a batch's count: ldsampler asked
+    for 96 in 4 batches renders 4 x 64), and a user's reference file is named as such."""
+    cfg = {"scenes": ["a", "b"], "ref_spp": 96}
+    data = {"references": {"a": (None, {"spp": 256, "sampler": "ldsampler", "batches": 4, "mse_estimate": 1e-6}),
+                           "b": (None, {"file": "mine.exr", "mse_estimate": None})}}
+    text = report._references_text(data, cfg)
+    assert text == ("rendered references 256 spp (`ldsampler`, 4 batches; 96 asked); the user's reference file "
+                    "for 1 scene")

@@ -105,9 +105,12 @@ def config_from_args(args):
     for s in sc:
         scenes.check_scene(s)
     size, film = _size(args.size, base["size"], bool(sc))
-    defines = tuple(sources.parse_define(d) for d in args.defines)
+    defines = sources.parse_defines(args.defines)
     if (defines or args.crop or args.reference) and not files:
         raise ValueError("-D, --crop and --reference apply to --scene files; no --scene file was given")
+    if args.crop and sc:
+        raise ValueError(f"--crop applies to --scene files, not to the built-in scenes ({', '.join(sc)}); "
+                         f"evaluate those in a run of their own")
     refs = list(args.reference or [])
     if refs and len(refs) != len(files):
         raise ValueError(f"--reference must be given once per --scene file ({len(files)}), got {len(refs)}")

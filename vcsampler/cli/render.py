@@ -59,8 +59,8 @@ def _check_args(args) -> tuple[Path, Path]:
     if not 0 <= args.seed < 2 ** 32:
         raise ValueError(f"--seed must be an integer in [0, 2**32), got {args.seed}")
     check_jobs(args.jobs)
-    from ..harness.sources import parse_define
-    args.params = tuple(parse_define(d) for d in args.defines)
+    from ..harness.sources import parse_defines
+    args.params = parse_defines(args.defines)
     from ..samplers import LOADER_OPTIONS
     for key, _ in args.params:
         if key in LOADER_OPTIONS:

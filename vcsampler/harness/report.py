@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io import save_figure, write_text
-from . import denoise, metrics, references, sections
+from . import denoise, metrics, sections
 from .runner import CROP_SPP
 
 METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2", "gain_blur1", "gain_blur2", "lowfreq")
@@ -159,6 +159,11 @@ def _exact(summary, scene, sampler, metric, n):
     return row[metric]
 
 
+def _ratio(a: float, b: float) -> float:
+    """``a / b``, NaN where ``b`` is 0 (a window that only sees background renders without error)."""
+    return a / b if b != 0 else float("nan")
+
+
 def _not_above(ours, other) -> bool:
     """``ours <= other``, or above it by less than the 95 % interval of the difference."""
     (a, ca), (b, cb) = ours, other
@@ -191,21 +196,22 @@ def criteria(summary, config, samplers) -> list[dict]:
                     rows.append({"criterion": "blur_low", "sampler": v, "scene": scene, "spp": n, "value": mine[0],
                                  "ci": mine[1], "best_other": best,
                                  "best_other_value": peer[best][0] if best else float("nan"),
-                                 "independent_ratio": ind[0] / mine[0] if ind else float("nan"),
-                                 "zsobol_ratio": zs[0] / mine[0] if zs else float("nan"),
+                                 "independent_ratio": _ratio(ind[0], mine[0]) if ind else float("nan"),
+                                 "zsobol_ratio": _ratio(zs[0], mine[0]) if zs else float("nan"),
                                  "lowest": best is None or mine[0] < peer[best][0],
                                  "met": all(_not_above(mine, e) for e in peer.values())})
                     for p in GEOMEAN_PEERS:
                         if p in peer:
-                            logs[p].append(math.log(peer[p][0] / mine[0]))
+                            if peer[p][0] > 0 and mine[0] > 0:  # an error of exactly 0 has no ratio
+                                logs[p].append(math.log(peer[p][0] / mine[0]))
                 if n >= 4:
                     m = _exact(summary, scene, v, "mse", n)
                     st, ld = (_exact(summary, scene, s, "mse", n) for s in ("stratified", "ldsampler"))
                     if st is None and ld is None:
                         continue
                     rows.append({"criterion": "mse_4up", "sampler": v, "scene": scene, "spp": n, "value": m[0],
-                                 "vs_stratified": m[0] / st[0] if st else float("nan"),
-                                 "vs_ldsampler": m[0] / ld[0] if ld else float("nan"),
+                                 "vs_stratified": _ratio(m[0], st[0]) if st else float("nan"),
+                                 "vs_ldsampler": _ratio(m[0], ld[0]) if ld else float("nan"),
                                  "met": all(_not_above(m, e) for e in (st, ld) if e is not None)})
             for p in GEOMEAN_PEERS:
                 if logs[p]:
@@ -458,17 +464,27 @@ def _resolution(data, scene, cfg) -> str:
     return f"{w}x{h}"
 
 
+def _references_text(data, cfg) -> str:
+    """What the references are, from their metadata: the count really rendered (samplers round a batch's
+    count: ``ldsampler`` to a power of 4, ``multijitter`` to ...), or the user's files."""
+    metas = [(data.get("references") or {}).get(s, (None, {}))[1] for s in cfg["scenes"]]
+    rendered = sorted({(m.get("spp"), m.get("sampler"), m.get("batches")) for m in metas
+                       if m.get("mse_estimate") is not None})
+    parts = [f"rendered references {spp} spp (`{smp}`, {b} batches"
+             + (f"; {cfg['ref_spp']} asked" if spp != cfg.get("ref_spp") else "") + ")"
+             for spp, smp, b in rendered]
+    users = sum(1 for m in metas if m.get("mse_estimate") is None)
+    if users:
+        parts.append(f"the user's reference file for {users} scene{'s' if users > 1 else ''}")
+    return "; ".join(parts) or "no references"
+
+
 def _header(data, cfg, samplers, records) -> list[str]:
     scenes_txt = ", ".join(f"{s} ({_resolution(data, s, cfg)} px)" for s in cfg["scenes"])
-    per = references.batch_spp(cfg["ref_spp"], cfg["ref_batches"])
-    total = per * int(cfg["ref_batches"])
-    ref_txt = f"{total} spp" + (f" ({cfg['ref_batches']} batches of {per}: {cfg['ref_spp']} asked)"
-                                if total != int(cfg["ref_spp"]) else "")
     out = ["# vcsampler evaluation report\n",
            f"Scenes {scenes_txt}; samplers "
            f"{', '.join(f'`{s}`' for s in samplers)}; requested spp {list(cfg['spp'])}; "
-           f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); rendered references {ref_txt} "
-           f"(`{cfg.get('ref_sampler', 'multijitter')}`, {cfg['ref_batches']} batches)"
+           f"{cfg['seeds']} seeds (0..{cfg['seeds'] - 1}); {_references_text(data, cfg)}"
            + (f"; Mitsuba variant `{cfg['variant']}`" if cfg.get("variant") else "")
            + f"{' -- quick mode' if cfg.get('quick') else ''}."]
     if "wall_s" in data:
@@ -500,9 +516,11 @@ def _references_section(data, cfg, summary) -> list[str]:
         if est is None:  # the user's own reference: its error is unknown
             out.append(f"| {scene} | user's file `{meta.get('file', '?')}` | unknown | {_g(smallest)} | n/a |")
             continue
-        r = smallest / est if est > 0 else float("inf")
+        r = smallest / est if est > 0 else float("nan")
+        ratio = (f"{_g(r)}x{' (**reference error not negligible**)' if r < 10 else ''}" if math.isfinite(r)
+                 else "n/a (no error measured)")
         out.append(f"| {scene} | {meta['spp']} (`{meta.get('sampler', '?')}`) | {_g(est)} | {_g(smallest)} | "
-                   f"{_g(r)}x{' (**reference error not negligible**)' if r < 10 else ''} |")
+                   f"{ratio} |")
     return out
 
 
@@ -519,8 +537,9 @@ def _verdict_section(cfg, summary, samplers) -> list[str]:
         for tag in ("low", "high"):
             v = row[tag]
             cells.append("n/a" if v is None else
-                         f"**{v['best']}** (2nd {v['second']} x{_g(v['ratio_second'])}, "
-                         f"indep x{_g(v['vs_independent'])})"
+                         f"**{v['best']}** ("
+                         + (f"2nd {v['second']} x{_g(v['ratio_second'])}, " if v["second"] is not None else "")
+                         + f"indep x{_g(v['vs_independent'])})"
                          + (f" at {'/'.join(map(str, v['spp']))} spp" if v["spp"] else
                             f"; each at its own counts: {', '.join(v['partial'])}"))
         out.append(f"| {row['scene']} | {LABELS[row['metric']]} | {cells[0]} | {cells[1]} |")
@@ -589,7 +608,10 @@ def _ranking_section(cfg, summary, samplers) -> list[str]:
 def _scene_section(data, cfg, summary, samplers, scene, out_dir: Path) -> list[str]:
     """One scene: description, convergence / spectrum / crop plots (written here), the measures table."""
     out = [f"\n## Scene `{scene}`\n", (data.get("sources") or {}).get(scene, {}).get("description", "") + "\n"]
-    plot_convergence(summary, scene, samplers, out_dir / f"convergence_{scene}.png")
+    import warnings
+    with warnings.catch_warnings():  # a scene without error (all zero) has nothing to draw on log axes
+        warnings.filterwarnings("ignore", message="Data has no positive values", category=UserWarning)
+        plot_convergence(summary, scene, samplers, out_dir / f"convergence_{scene}.png")
     out.append(f"![convergence {scene}](convergence_{scene}.png)\n")
     spec_spp = [n for n in CROP_SPP if any((scene, s, n) in data["spectra"] for s in samplers)]
     if spec_spp:

@@ -205,6 +205,17 @@ def parse_define(text: str) -> tuple[str, str]:
     return key, value.strip()
 
 
+def parse_defines(texts) -> tuple:
+    """Every ``-D`` argument of ``texts`` parsed (:func:`parse_define`); a key given twice is refused
+    (Mitsuba would take the last one, and the order would not reach the cache key)."""
+    out = tuple(parse_define(t) for t in texts)
+    keys = [k for k, _ in out]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise ValueError(f"-D {twice[0]} is given more than once; give each parameter once")
+    return out
+
+
 def _mi_message(exc) -> str:
     """Mitsuba's error text without its ``[file.cpp:123]`` prefixes, on one line."""
     lines = [_MI_LOCATION.sub("", ln).strip() for ln in str(exc).splitlines()]
