@@ -436,3 +436,27 @@ def test_eval_on_a_window_without_error_and_other_refusals(mi_variant, tmp_path,
                  "8", "8", *common]) == 2
     assert "--crop applies to --scene files, not to the built-in scenes (cornell)" in capsys.readouterr().err
     assert not (tmp_path / "o2").exists() and not (tmp_path / "o3").exists()
+
+
+def test_spectrum_files_resolve_against_the_scene_and_key_the_cache(mi, tmp_path, monkeypatch):
+    """A <spectrum filename="..."> is read by Mitsuba's parser itself: it resolves against the scene
+    file's folder whatever the working directory, and its contents are part of the scene's key."""
+    (tmp_path / "scene").mkdir()
+    spd = tmp_path / "scene" / "refl.spd"
+    spd.write_text("400 0.5\n500 0.6\n600 0.7\n700 0.8\n")
+    path = tmp_path / "scene" / "s.xml"
+    path.write_text('<scene version="3.0.0"><integrator type="path"/><sensor type="perspective">'
+                    '<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>'
+                    '</film></sensor><shape type="sphere"><bsdf type="diffuse">'
+                    '<spectrum name="reflectance" filename="refl.spd"/></bsdf></shape><emitter type="constant"/>'
+                    '</scene>')
+    monkeypatch.chdir(tmp_path)  # not the scene's folder
+    previous = mi.variant()
+    try:
+        mi.set_variant("scalar_spectral")
+        first = sources.prepare_file(sources.SceneSpec(str(path)), 8, mi.variant())
+        assert str(spd.resolve()) in first.files
+        spd.write_text("400 0.2\n500 0.3\n600 0.4\n700 0.5\n")
+        assert sources.prepare_file(sources.SceneSpec(str(path)), 8, mi.variant()).key != first.key
+    finally:
+        mi.set_variant(previous)

@@ -229,6 +229,43 @@ def _mi_message(exc) -> str:
     return text
 
 
+@contextlib.contextmanager
+def _resolving_from(folder: Path):
+    """Mitsuba's file resolver with ``folder`` first inside the block, as ``mi.load_file`` has it: the
+    parser reads some files itself (a ``<spectrum filename=...>``) relative to the resolver, not to the
+    scene file."""
+    import mitsuba as mi
+    fr = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
+    saved = [str(fr[i]) for i in range(len(fr))]
+    fr.prepend(str(folder))
+    try:
+        yield
+    finally:
+        fr.clear()
+        for entry in saved:
+            fr.append(entry)
+
+
+#: ``<spectrum ... filename="...">`` in a scene file: a file Mitsuba's parser reads itself (its name may
+#: hold ``$parameters``)
+_SPECTRUM_FILE = re.compile(r"<spectrum\b[^>]*\bfilename\s*=\s*[\"']([^\"']+)[\"']", re.S)
+
+
+def _spectrum_files(xml_files, params: tuple) -> list[Path]:
+    """The spectrum files the scene's XML files name, ``$parameters`` substituted, resolved against the
+    folder of the file that names them (existing ones only: the parser has refused a missing one)."""
+    values = dict(params)
+    out = []
+    for xml in xml_files:
+        xml = Path(xml)
+        for name in _SPECTRUM_FILE.findall(xml.read_text(errors="replace")):
+            name = re.sub(r"\$(\w+)", lambda m: values.get(m.group(1), m.group(0)), name)
+            f = (xml.parent / name).resolve()
+            if f.is_file():
+                out.append(f)
+    return out
+
+
 def _parse(path: str, params: tuple, film: bool = True):
     """Parse ``path`` with ``params``: ``(state, config, nodes)`` (``film``: :func:`_structure`'s); ValueError
     with one line."""
@@ -237,7 +274,8 @@ def _parse(path: str, params: tuple, film: bool = True):
     config = mp.ParserConfig(mi.variant())
     config.parallel = False
     try:
-        state = mp.parse_file(config, str(path), **dict(params))
+        with _resolving_from(Path(path).parent):  # files the parser reads itself (<spectrum filename=...>)
+            state = mp.parse_file(config, str(path), **dict(params))
         # not transform_all: its mesh merging (merge_meshes / merge_equivalent) made path-traced renders
         # of a PLY-mesh scene differ from process to process (3 different images in 4 processes)
         for step in (mp.transform_upgrade, mp.transform_resolve):
@@ -480,7 +518,7 @@ def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = N
         h = scenes.check_size(max(scenes.MIN_SIZE, min(scenes.MAX_SIZE, round(w * h0 / w0))))
     crop = _check_crop(spec.crop, (w, h))
     xml = [Path(str(f)).resolve() for f in state.files]
-    files = tuple(dict.fromkeys(xml + loaded))
+    files = tuple(dict.fromkeys(xml + loaded + _spectrum_files(xml, tuple(spec.params))))
     digest = hashlib.sha256()
     blocks = ""
     if variant.startswith("scalar"):  # Mitsuba's block size changes the images of seeded samplers
