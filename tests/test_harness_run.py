@@ -283,3 +283,20 @@ def test_report_header_names_the_references_really_used():
     text = report._references_text(data, cfg)
     assert text == ("rendered references 256 spp (`ldsampler`, 4 batches; 96 asked); the user's reference file "
                     "for 1 scene")
+
+
+def test_interpolated_values_are_marked():
+    """A sampler scored at a count it does not render (orthogonal: 4 and 9 spp, asked 8) is marked: the
+    verdict lists it with '*', the ranking counts its interpolated points."""
+    def row(v):
+        return {m: (v, 0.0) for m in ("mse", "rel_mse", "mse_blur1", "mse_blur2")}
+    summary = {("s", "independent", 8): row(1.0), ("s", "orthogonal", 4): row(0.5), ("s", "orthogonal", 9): row(0.2),
+               ("s", "vcsampler", 8): row(0.4)}
+    cfg = {"scenes": ["s"], "spp": [8]}
+    samplers = ["independent", "orthogonal", "vcsampler"]
+    (v,) = [r for r in report.verdict(summary, cfg, samplers) if r["metric"] == "mse"]
+    assert v["low"]["best"] == "orthogonal" and v["low"]["interpolated"] == ["orthogonal"]
+    rank = {r["sampler"]: r for r in report.ranking(summary, cfg, samplers)}
+    assert rank["orthogonal"]["mse_4up_interpolated"] == 1 and rank["vcsampler"]["mse_4up_interpolated"] == 0
+    text = "\n".join(report._verdict_section(cfg, summary, samplers) + report._ranking_section(cfg, summary, samplers))
+    assert "**orthogonal***" in text and "(1 *1)" in text

@@ -117,7 +117,10 @@ def config_from_args(args):
     specs = tuple(sources.SceneSpec(path=f, params=defines, film=film, crop=tuple(args.crop) if args.crop else None,
                                     reference=refs[i] if refs else None) for i, f in enumerate(files))
     spp = tuple(_int_list(args.spp)) if args.spp else tuple(base["spp"])
-    runner.check_spp(spp)  # before the samplers are asked about these counts
+    try:  # before the samplers are asked about these counts
+        runner.check_spp(spp)
+    except ValueError as exc:
+        raise ValueError(_option_message(str(exc))) from None
     avail = entries.available_plugins()
     if args.samplers:
         try:
@@ -163,24 +166,47 @@ def config_from_args(args):
                              f"{ref_batches})") from None
     jobs = args.jobs if args.jobs is not None else max(1, min(4, os.cpu_count() or 1))
     cache = args.cache or str(Path(args.output) / "cache")
-    cfg = runner.EvalConfig(
-        scenes=sc, scene_files=specs, samplers=samplers,
-        spp=spp,
-        seeds=args.seeds if args.seeds is not None else base["seeds"],
-        size=size, ref_spp=ref_spp, ref_batches=ref_batches,
-        ref_sampler=ref_sampler, out=str(args.output), cache=cache, jobs=jobs, quick=bool(args.quick),
-        progress=not args.no_progress,
-        extra={"missing_samplers": missing, "denoise_off": bool(args.no_denoise)},
-        battery=not args.no_battery, envlights=not args.no_envlights,
-        denoise=(not args.no_denoise) and denoise.available(), dask=args.dask)
+    try:
+        cfg = runner.EvalConfig(
+            scenes=sc, scene_files=specs, samplers=samplers,
+            spp=spp,
+            seeds=args.seeds if args.seeds is not None else base["seeds"],
+            size=size, ref_spp=ref_spp, ref_batches=ref_batches,
+            ref_sampler=ref_sampler, out=str(args.output), cache=cache, jobs=jobs, quick=bool(args.quick),
+            progress=not args.no_progress,
+            extra={"missing_samplers": missing, "denoise_off": bool(args.no_denoise)},
+            battery=not args.no_battery, envlights=not args.no_envlights,
+            denoise=(not args.no_denoise) and denoise.available(), dask=args.dask)
+    except ValueError as exc:  # EvalConfig names its fields; the command line names its options
+        raise ValueError(_option_message(str(exc))) from None
     return cfg
+
+
+#: EvalConfig's field names (the start of its messages) -> the options that set them
+OPTION_OF = {"seeds": "--seeds", "ref_spp": "--ref-spp", "ref_batches": "--ref-batches", "jobs": "-j/--jobs",
+             "samplers": "--samplers", "spp": "--spp", "size (pixels)": "--size"}
+
+
+def _option_message(message: str) -> str:
+    """``message`` with a leading field name of EvalConfig replaced by its option."""
+    for field_, option in OPTION_OF.items():
+        if message.startswith(field_ + " "):
+            return option + message[len(field_):]
+    return message
 
 
 def _size(values, default: int, builtin: bool) -> tuple[int, tuple | None]:
     """``--size`` -> ``(harness size, film (W, H) of the scene files or None)``."""
-    from ..harness import scenes
     if values is None:
         return default, None
+    try:
+        return _checked_size(values, builtin)
+    except ValueError as exc:
+        raise ValueError(_option_message(str(exc))) from None
+
+
+def _checked_size(values, builtin: bool) -> tuple[int, tuple | None]:
+    from ..harness import scenes
     if len(values) == 1:
         return scenes.check_size(values[0]), None
     if len(values) != 2:

@@ -107,13 +107,15 @@ def verdict(summary, config, samplers) -> list[dict]:
                 pts = ladder_points(config, rng)
                 base = ({n: value_at(summary, scene, "independent", m, n)[0] for n in pts}
                         if "independent" in samplers else {n: 1.0 for n in pts})
-                ratios = {}
+                ratios, inexact = {}, {}
                 for s in samplers:
                     r = {}
                     for n in pts:
-                        v = value_at(summary, scene, s, m, n)[0]
+                        v, exact = value_at(summary, scene, s, m, n)
                         if v > 0 and math.isfinite(v) and base[n] > 0 and math.isfinite(base[n]):
                             r[n] = v / base[n]
+                            if not exact:
+                                inexact.setdefault(s, set()).add(n)
                     if r:
                         ratios[s] = r
                 if not ratios:
@@ -132,7 +134,9 @@ def verdict(summary, config, samplers) -> list[dict]:
                             "ratio_second": scores[order[1]] / scores[best] if len(order) > 1 else None,
                             "vs_independent": 1.0 / scores[best] if "independent" in samplers else None,
                             "spp": common, "partial": partial,
-                            "missing": [s for s in samplers if s not in ratios]}
+                            "missing": [s for s in samplers if s not in ratios],
+                            "interpolated": sorted(s for s in ratios
+                                                   if inexact.get(s, set()) & set(common or ratios[s]))}
             rows.append(row)
     return rows
 
@@ -238,19 +242,23 @@ def ranking(summary, config, samplers) -> list[dict]:
     for tag, m, keep in (("blur_low", "mse_blur1", lambda n: LOW[0] <= n <= LOW[1]),
                          ("mse_4up", "mse", lambda n: n >= 4)):
         ratios = {s: {} for s in samplers}
+        inexact = {s: set() for s in samplers}
         for scene in config["scenes"]:
             for n in (n for n in config["spp"] if keep(n)):
                 b = value_at(summary, scene, "independent", m, n)[0]
                 for s in samplers:
-                    v = value_at(summary, scene, s, m, n)[0]
+                    v, exact = value_at(summary, scene, s, m, n)
                     if v > 0 and b > 0 and math.isfinite(v) and math.isfinite(b):
                         ratios[s][(scene, n)] = v / b
+                        if not exact:
+                            inexact[s].add((scene, n))
         common = set.intersection(*(set(r) for r in ratios.values())) if ratios else set()
         for s in samplers:
             pts = common if common else set(ratios[s])
             logs = [math.log(ratios[s][p]) for p in pts if p in ratios[s]]
             out[s][tag] = math.exp(np.mean(logs)) if logs else float("nan")
             out[s][tag + "_n"] = len(logs)
+            out[s][tag + "_interpolated"] = len(inexact[s] & pts)
     return list(out.values())
 
 
@@ -529,16 +537,18 @@ def _verdict_section(cfg, summary, samplers) -> list[str]:
            f"Score: geometric mean of the sampler's value over `independent`'s at the same count, over the "
            f"requested counts in {LOW[0]}-{LOW[1]} (low) and {HIGH[0]}-{HIGH[1]} (high) spp at which every "
            "sampler has a value (`ldsampler` and `orthogonal` round 1 and 2 spp up to 4, so with them the "
-           "low range is scored at 4-16 spp; the counts used follow each entry). In brackets: the "
-           "runner-up's score over the best's, and independent's over the best's.\n",
+           "low range is scored at 4-16 spp; the counts used follow each entry; a `*` after a sampler: "
+           "some of its values are interpolated on its log-log curve, at counts it does not render). In "
+           "brackets: the runner-up's score over the best's, and independent's over the best's.\n",
            "| scene | metric | best at low spp | best at high spp |", "|---|---|---|---|"]
     for row in verdict(summary, cfg, samplers):
         cells = []
         for tag in ("low", "high"):
             v = row[tag]
+            star = (lambda name, v=v: f"{name}*" if v and name in v.get("interpolated", ()) else name)  # noqa: E731
             cells.append("n/a" if v is None else
-                         f"**{v['best']}** ("
-                         + (f"2nd {v['second']} x{_g(v['ratio_second'])}, " if v["second"] is not None else "")
+                         f"**{star(v['best'])}** ("
+                         + (f"2nd {star(v['second'])} x{_g(v['ratio_second'])}, " if v["second"] is not None else "")
                          + f"indep x{_g(v['vs_independent'])})"
                          + (f" at {'/'.join(map(str, v['spp']))} spp" if v["spp"] else
                             f"; each at its own counts: {', '.join(v['partial'])}"))
@@ -596,12 +606,17 @@ def _ranking_section(cfg, summary, samplers) -> list[str]:
     out = ["\n## Overall ranking\n",
            "Geometric mean of the value over `independent`'s, over the (scene, requested count) points "
            "at which every sampler has a value (`ldsampler` and `orthogonal` have none at 1 and 2 spp); "
-           "lower is better; the number of points in brackets. This is how the default options of "
+           "lower is better; the number of points in brackets, with `*k` where k of them are interpolated "
+           "on the sampler's log-log curve (a count it does not render). This is how the default options of "
            "`vcsampler` are chosen.\n",
            "| sampler | blurred MSE σ=1, 1-16 spp | MSE, >= 4 spp |", "|---|---|---|"]
+
+    def points(r, tag):
+        k = r.get(tag + "_interpolated", 0)
+        return f"{r[tag + '_n']}{f' *{k}' if k else ''}"
     for r in sorted(ranking(summary, cfg, samplers), key=lambda r: r["blur_low"]):
-        out.append(f"| {r['sampler']} | {_g(r['blur_low'])} ({r['blur_low_n']}) | "
-                   f"{_g(r['mse_4up'])} ({r['mse_4up_n']}) |")
+        out.append(f"| {r['sampler']} | {_g(r['blur_low'])} ({points(r, 'blur_low')}) | "
+                   f"{_g(r['mse_4up'])} ({points(r, 'mse_4up')}) |")
     return out
 
 
