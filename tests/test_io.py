@@ -2,6 +2,7 @@
 cache folder, RGB OpenEXR images, the one seed validator."""
 import os
 import stat
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -75,3 +76,35 @@ def test_one_seed_validator():
     with pytest.raises(ValueError, match=r"\(n, 2\)"):
         check_points(np.zeros((3, 3)))
     assert check_points([[0.5, 1.5]], torus=False).shape == (1, 2)
+
+
+def test_numbers_are_numbers_and_counts_are_checked():
+    """check_number refuses strings as check_int does; max_spacing / frequency_unit check their n;
+    thresholds takes a RankMask and refuses what is not a rank mask."""
+    import vcsampler
+    from vcsampler.points import analysis
+    from vcsampler.validation import check_number
+    for bad in ("1", b"1", True):
+        with pytest.raises(ValueError, match="sigma must be a finite number"):
+            check_number(bad, "sigma", 0, open_low=True)
+    assert check_number(np.float32(1.5), "sigma") == 1.5
+    for bad in (0, -1, 1.5):
+        with pytest.raises(ValueError, match="n must be an integer >= 1"):
+            analysis.max_spacing(bad)
+    assert analysis.frequency_unit(np.int64(16)) == 2.0
+    mask = vcsampler.cached_mask(8)
+    np.testing.assert_array_equal(vcsampler.thresholds(mask), mask.thresholds())
+    with pytest.raises(ValueError, match="permutation"):
+        vcsampler.thresholds(np.array([[0, 1], [2, 7]]))
+    import vcsampler.mask
+    assert vcsampler.mask._atomic_write is vcsampler.io.atomic_write  # the 0.1.0 name, one release
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc")
+def test_an_output_folder_that_takes_no_files_is_refused_up_front():
+    """os.access says yes to root everywhere: a folder of a virtual file system (/proc) is probed
+    with a temporary file, so the path is refused before any work (it failed after the work)."""
+    with pytest.raises(ValueError, match=r"-o '/proc/m.exr' cannot be written: '/proc' does not take new files"):
+        io.check_output("/proc/m.exr", "-o")
+    with pytest.raises(ValueError, match="does not take new files"):
+        io.check_output_dir("/proc/newdir", "-o")

@@ -95,6 +95,13 @@ def _check_creatable(folder: Path, p: Path, name: str) -> None:
         raise ValueError(f"{name} {str(p)!r} cannot be written: {str(folder)!r} is not a folder")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise ValueError(f"{name} {str(p)!r} cannot be written: no permission to write in {str(folder)!r}")
+    try:  # what os.access cannot tell (root in a read-only or virtual file system such as /proc): try it
+        fd, probe = tempfile.mkstemp(prefix=".vcsampler-probe-", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ValueError(f"{name} {str(p)!r} cannot be written: {str(folder)!r} does not take new files "
+                         f"({exc.strerror})") from None
 
 
 def check_output(path, name: str = "output", suffixes: tuple[str, ...] | None = None) -> Path:

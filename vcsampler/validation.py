@@ -52,7 +52,7 @@ def check_number(value, name: str, low: float | None = None, high: float | None 
     """
     what = _range_text(low, high, open_low, open_high)
     msg = f"{name} must be a finite number{' ' + what if what else ''}, got {value!r}"
-    if isinstance(value, (bool, np.bool_)):
+    if isinstance(value, (bool, np.bool_, str, bytes)):  # "1" is not a number here, as seeds are not
         raise ValueError(msg)
     try:
         v = float(value)

@@ -7,6 +7,7 @@
   :func:`load_mask`, :class:`MaskFileError`).
 * :mod:`.cache` -- :func:`cached_mask`: masks keyed by their parameters in the cache folder.
 """
+from ..io import atomic_write as _atomic_write  # noqa: F401  (0.1.0's vcsampler.mask._atomic_write; one release)
 from .cache import cache_path, cached_mask
 from .generate import (
                        ALGORITHM_VERSION,

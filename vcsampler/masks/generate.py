@@ -183,8 +183,26 @@ def void_and_cluster_reference(shape, sigma: float = 1.5, seed: int = 0, initial
 
 
 def thresholds(ranks) -> np.ndarray:
-    """Normalised thresholds ``(rank + 0.5) / (M N)`` in (0, 1): the array m' of Eq. 2."""
-    r = np.asarray(ranks)
+    """Normalised thresholds ``(rank + 0.5) / (M N)`` in (0, 1): the array m' of Eq. 2.
+
+    Parameters
+    ----------
+    ranks : array_like of int, or RankMask
+        A rank mask: a permutation of ``0 .. M N - 1`` (a :class:`~vcsampler.masks.RankMask` is read
+        through its ``ranks``).
+
+    Returns
+    -------
+    ndarray of float64, the shape of ``ranks``
+
+    Raises
+    ------
+    ValueError
+        When ``ranks`` is not a permutation of ``0 .. M N - 1``.
+    """
+    r = np.asarray(getattr(ranks, "ranks", ranks))
+    if not is_permutation(r):
+        raise ValueError("ranks must be a permutation of 0 .. M N - 1 (a rank mask)")
     return (r.astype(np.float64) + 0.5) / r.size
 
 

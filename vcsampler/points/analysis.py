@@ -47,13 +47,15 @@ def _as_instances(points, name: str = "points") -> list[np.ndarray]:
 
 
 def max_spacing(n: int) -> float:
-    """``d_max = sqrt(2 / (sqrt(3) n))``: the spacing of a hexagonal lattice of n points in unit area."""
-    return math.sqrt(2.0 / (math.sqrt(3.0) * n))
+    """``d_max = sqrt(2 / (sqrt(3) n))``: the spacing of a hexagonal lattice of n points in unit area
+    (``n`` an integer >= 1)."""
+    return math.sqrt(2.0 / (math.sqrt(3.0) * check_int(n, "n", 1)))
 
 
 def frequency_unit(n: int) -> float:
-    """``sqrt(n) / 2``: the Nyquist frequency of a regular grid of ``n`` points (PSA's axis unit)."""
-    return math.sqrt(n) / 2.0
+    """``sqrt(n) / 2``: the Nyquist frequency of a regular grid of ``n`` points (PSA's axis unit; ``n`` an
+    integer >= 1)."""
+    return math.sqrt(check_int(n, "n", 1)) / 2.0
 
 
 # --------------------------------------------------------------------------------------------------

@@ -134,7 +134,7 @@ def adaptive_threshold(importance, ranks, scale: float = 1.0, offset=(0, 0), *, 
     image and shifted toroidally by ``offset = (oy, ox)``.
 
     Importance is not clipped: ``m'`` lies in ``(0, 1)``, so values >= 1 are always selected and
-    values <= 0 never.  Over any whole tile of constant ``v`` in [0, 1], exactly
+    zeros never (negative values are refused).  Over any whole tile of constant ``v`` in [0, 1], exactly
     ``round(v M N)`` cells are selected (ties at .5 aside), so the expected count for an image is
     ``sum(min(scale * f, 1))`` -- exact per tile for piecewise-constant tiles, and within the
     variation of ``f`` across a tile otherwise.
