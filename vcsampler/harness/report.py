@@ -568,6 +568,10 @@ def _criteria_section(cfg, summary, samplers) -> list[str]:
     out = ["\n## The dither-array sampler against the others: blurred MSE at 1-16 spp, MSE at >= 4 spp\n"]
     if not rows:
         return out + ["No `vcsampler` entry was measured in this run: the criteria cannot be checked."]
+    if any(e.split(":")[0] == "zsobol" and "ordering=seeded" not in e for e in samplers):
+        out.append("(`zsobol`'s renders at different seeds are not independent -- pbrt-v4's Z-order is the same "
+                   "for every seed -- so its intervals, computed from its seeds, are narrower than its real "
+                   "uncertainty; `zsobol:ordering=seeded` has independent seeds: docs/check.md.)\n")
     out += [f"Blurred MSE at 1-16 spp: {CRITERIA['blur_low']}.\n",
             "| sampler | scene | spp | blurred MSE ± 95 % | best other | its value | indep / ours | zsobol / ours "
             "| met |", "|---|---|---|---|---|---|---|---|---|"]
