@@ -234,8 +234,10 @@ def generator_table(counts) -> None:
 
 
 def main(argv=None) -> int:
+    from vcsampler.validation import arg_int_list
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--counts", default="3,4,5,6,7,8", help="counts of sections 1 (all permutations: n <= 8)")
+    ap.add_argument("--counts", type=arg_int_list(2, 8), default="3,4,5,6,7,8",
+                    help="counts of sections 1 (all permutations: n <= 8)")
     ap.add_argument("--shading", default="4,6,8,16,24,32", help="counts of section 3 ('' skips it)")
     ap.add_argument("--only-shading", action="store_true", help="print section 3 only")
     ap.add_argument("--masks", action="store_true",
@@ -245,9 +247,16 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.generators:
         from vcsampler.cli.optimize import parse_counts
-        generator_table(parse_counts(args.generators))
+        try:
+            gens = parse_counts(args.generators, "--generators")
+        except ValueError as exc:
+            ap.error(str(exc))
+        generator_table(gens)
         return 0
-    shading = [int(x) for x in args.shading.split(",") if x]
+    try:
+        shading = arg_int_list(2, 4096)(args.shading) if args.shading else []
+    except Exception as exc:
+        ap.error(f"argument --shading: {exc}")
     if args.only_shading:
         shading_table(shading, args.masks)
         return 0
@@ -258,7 +267,7 @@ def main(argv=None) -> int:
     print("## Plain error under random rotations (independent / set; edges, bumps)\n")
     print("| n | lattice | best Latin set | sigma |")
     print("|---|---|---|---|")
-    for n in (int(x) for x in args.counts.split(",")):
+    for n in args.counts:
         sigma, lat_r, lattice = latin_search(n, fams, shifts)
         print(f"| {n} | {lattice[0]:.2f}, {lattice[1]:.2f} | {lat_r[0]:.2f}, {lat_r[1]:.2f} | "
               f"{','.join(map(str, sigma))} |", flush=True)

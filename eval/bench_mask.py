@@ -73,8 +73,9 @@ def timed(fn, repeat):
 
 
 def main(argv=None):
+    from vcsampler.validation import arg_int
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3, help="runs per measurement (median)")
+    ap.add_argument("--repeat", type=arg_int(1), default=3, help="runs per measurement (median)")
     ap.add_argument("--skip-wide", action="store_true", help="skip the 512^2 sigma=24 case")
     args = ap.parse_args(argv)
 

@@ -24,8 +24,9 @@ only the arrangement differs, so the rows' gap to the default is the cost of its
 for), not of the sampler's arithmetic.
 
 ``--sampling-only`` times the samplers alone (8 x (next_2d + next_1d) over size^2 * spp lanes, no
-rendering); ``--blue-noise`` prints, per sampler, the fraction of the 1-spp error power of a smooth
-integrand (dimensions 0..3, 64x64 pixels) at |k| <= N/8 (white noise: ~0.049).
+rendering); ``--blue-noise`` prints, per sampler and at 1, 4 and 16 spp, for a smooth integrand of dimensions 0..3
+on 64x64 pixels (seeds 0..3): the fraction of the error power at |k| <= N/8 (white noise: ~0.049), the
+RMS pixel error and the RMS error of the image mean (docs/samplers.md's table).
 """
 from __future__ import annotations
 
@@ -36,8 +37,9 @@ import time
 
 
 def main(argv=None) -> int:
+    from vcsampler.validation import arg_int
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rounds", type=int, default=7)
+    ap.add_argument("--rounds", type=arg_int(1), default=7)
     ap.add_argument("--warmup", type=int, default=2)
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--spp", type=int, default=64)
@@ -63,7 +65,10 @@ def main(argv=None) -> int:
     import vcsampler.samplers as vs
     available = set(vs.register()) | {"independent"}
     from vcsampler.samplers.spec import parse_sampler, parse_samplers
-    specs = [sp for sp in parse_samplers(args.samplers) if parse_sampler(sp)[0] in available]
+    specs = parse_samplers(args.samplers)
+    unknown = [sp for sp in specs if parse_sampler(sp)[0] not in available]
+    if unknown:  # the project's plugins and independent (the baseline) only
+        ap.error(f"--samplers: {', '.join(unknown)} not timed here (choose among {', '.join(sorted(available))})")
     names = list(dict.fromkeys(parse_sampler(sp)[0] for sp in specs))
 
     if args.blue_noise:

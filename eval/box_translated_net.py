@@ -47,8 +47,9 @@ def _grid(side: int) -> np.ndarray:
 
 
 def main(argv=None) -> dict:
+    from vcsampler.validation import arg_int
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--count", type=int, default=16, help="sample count whose film net is moved (4 or 16)")
+    p.add_argument("--count", type=arg_int(2, 4096), default=16, help="sample count whose film net is moved (4 or 16)")
     p.add_argument("--iterations", type=int, default=None,
                    help="annealing proposals per mask (default: the optimiser's)")
     args = p.parse_args(argv)

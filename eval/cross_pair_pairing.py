@@ -60,17 +60,18 @@ def pairing_errors(points, multipliers, edges=80, shifts=150, seed=1):
 
 
 def main(argv=None) -> int:
+    from vcsampler.validation import arg_int, arg_int_list
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--counts", default="8,16,32")
-    ap.add_argument("--edges", type=int, default=80)
-    ap.add_argument("--shifts", type=int, default=600)
+    ap.add_argument("--counts", type=arg_int_list(2, 4096), default="8,16,32")
+    ap.add_argument("--edges", type=arg_int(1), default=80)
+    ap.add_argument("--shifts", type=arg_int(1), default=600)
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     from vcsampler.optimize.rotations import default_rotations
     rset = default_rotations()
     print("random padding / lattice pairing, plain MSE of products of two clipped edges (higher: lattice "
           "pairing better)")
-    for n in (int(c) for c in args.counts.split(",")):
+    for n in args.counts:
         shading = rset.get(n).shading
         mults = [m for m in range(1, n) if math.gcd(m, n) == 1]
         e = pairing_errors(np.asarray(shading.points), mults, args.edges, args.shifts, args.seed)

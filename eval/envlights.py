@@ -91,13 +91,16 @@ def harness_convergence(size: int, spp, seeds: int, ref_spp: int, cache: Path, l
 
 
 def main(argv=None) -> int:
+    from vcsampler.io import check_output
+    from vcsampler.validation import arg_int
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="48x48 image, 4 seeds, 256-spp Mitsuba cross-check")
-    ap.add_argument("--size", type=int, default=None, help="image side (default 96; quick 48)")
-    ap.add_argument("--seeds", type=int, default=None, help="seeds per random method (default 16; quick 4)")
-    ap.add_argument("--mc-spp", type=int, default=None,
+    ap.add_argument("--size", type=arg_int(8, 4096), default=None, help="image side (default 96; quick 48)")
+    ap.add_argument("--seeds", type=arg_int(2, 4096), default=None,
+                    help="seeds per random method (default 16; quick 4)")
+    ap.add_argument("--mc-spp", type=arg_int(1, 1 << 20), default=None,
                     help="spp of the Mitsuba envmap cross-check render (default 2048; quick 256)")
-    ap.add_argument("--counts", type=int, nargs="+", default=list(COUNTS))
+    ap.add_argument("--counts", type=arg_int(1, 1 << 20), nargs="+", default=list(COUNTS))
     ap.add_argument("--maps", nargs="+", default=["harness_sky", "hdr_sun"], choices=["harness_sky", "hdr_sun"])
     ap.add_argument("--no-unbiasedness", action="store_true",
                     help="skip the unbiasedness run (mean of up to 256 dither sets on the first map)")
@@ -109,11 +112,15 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, default=None, help="write the results as JSON here")
     ap.add_argument("--markdown", type=Path, default=None, help="write the report section here")
     args = ap.parse_args(argv)
-    size = args.size or (48 if args.quick else 96)
-    seeds = args.seeds or (4 if args.quick else 16)
-    ref_spp = args.mc_spp or (256 if args.quick else 2048)
-    if seeds < 2:
-        raise SystemExit("--seeds must be >= 2")
+    size = args.size if args.size is not None else (48 if args.quick else 96)
+    seeds = args.seeds if args.seeds is not None else (4 if args.quick else 16)
+    ref_spp = args.mc_spp if args.mc_spp is not None else (256 if args.quick else 2048)
+    try:  # the output files, before minutes of work
+        for flag, path, suffix in (("--json", args.json, ".json"), ("--markdown", args.markdown, ".md")):
+            if path is not None:
+                check_output(path, flag, (suffix,))
+    except ValueError as exc:
+        ap.error(str(exc))
     log = lambda s: print(s, flush=True)  # noqa: E731
     ks = (4, 16) if args.quick else (16, 64, 256)
     results, meta = run_measurements(size, seeds, ref_spp, args.counts, args.maps,

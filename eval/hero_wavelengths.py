@@ -49,8 +49,9 @@ def hero_sums(waves: np.ndarray):
 
 
 def main(argv=None) -> int:
+    from vcsampler.validation import arg_int_list
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--counts", default="1,2,3,4,6,8,12,16,32")
+    ap.add_argument("--counts", type=arg_int_list(1, 4096), default="1,2,3,4,6,8,12,16,32")
     args = ap.parse_args(argv)
     from vcsampler.optimize import integrands
     rng = np.random.default_rng(5)
@@ -61,7 +62,7 @@ def main(argv=None) -> int:
     exact = hero(grid).mean(axis=0)
     print("| spp | steps: plain / hero set | waves | 1/4-periodic hero sums |")
     print("|---|---|---|---|")
-    for n in (int(x) for x in args.counts.split(",")):
+    for n in args.counts:
         old, new = one_d_sets(n, 1), one_d_sets(n, WAVELENGTHS)
         cells = []
         for fam in (steps, waves):

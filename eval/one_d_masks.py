@@ -35,8 +35,9 @@ def blurred(mask, n, fam, offsets=4) -> float:
 
 
 def main(argv=None) -> int:
+    from vcsampler.validation import arg_int_list
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--counts", default="1,2,4,8,16,32")
+    ap.add_argument("--counts", type=arg_int_list(1, 4096), default="1,2,4,8,16,32")
     args = ap.parse_args(argv)
     from vcsampler import cached_mask
     from vcsampler.optimize import integrands
@@ -47,7 +48,7 @@ def main(argv=None) -> int:
     start = np.asarray(cached_mask(SIDE, 1.5, cfg.seed + 101).ranks, dtype=np.int64).ravel()
     print("| spp | steps: rank mask / optimised | waves: rank mask / optimised |")
     print("|---|---|---|")
-    for n in (int(x) for x in args.counts.split(",")):
+    for n in args.counts:
         opt, _ = _optimize_mask_1d(n, 0, cfg)
         cells = [f"{blurred(start, n, f) / blurred(opt.ravel(), n, f):.2f}" for f in held.values()]
         print(f"| {n} | " + " | ".join(cells) + " |", flush=True)

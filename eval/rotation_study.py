@@ -52,16 +52,20 @@ REFERENCE = "rank mask"
 
 def build_files(out: Path, counts, jobs: int) -> dict:
     """{label: sampler entry}, optimising the rotation files of the variants that need one."""
-    from vcsampler.optimize import TrainingConfig, optimize_rotations
+    from vcsampler.optimize import TrainingConfig, load_rotations, optimize_rotations
     entries = {}
     for label, (changes, opts) in VARIANTS.items():
         if changes is None:
             entries[label] = "vcsampler" + (f":{opts}" if opts else "")
             continue
         path = out / f"rotations-{label.replace(' ', '-')}.npz"
-        if not path.exists():
+        cfg = TrainingConfig(**changes)
+        # reused only when it is this variant's file for every asked count (a file of another run's counts
+        # would leave the missing counts on the rank-mask fallback without a word)
+        fresh = path.exists() and (lambda r: r.config == cfg and set(counts) <= set(r.counts))(load_rotations(path))
+        if not fresh:
             print(f"optimising {label} ...", flush=True)
-            optimize_rotations(counts, TrainingConfig(**changes), jobs=jobs, progress=True).save(path)
+            optimize_rotations(counts, cfg, jobs=jobs, progress=True).save(path)
         entries[label] = f"vcsampler:rotation_masks={path.resolve()}"
     return entries
 

@@ -32,8 +32,10 @@ same count (higher is better):
 * ``gain`` -- ``blur / plain``: how much more the screen-space filter removes than from white noise.
 
 Samplers that round the sample count (``stratified``, ``ldsampler``, ``orthogonal``) are shown only at
-counts they really render.  Intervals: the standard error of the mean over seeds, as a relative
-half-width of the ratio (``+-``).  Run: ``python eval/sampler_level.py [--spp 1,2,4,8,16] [--seeds 8]``.
+counts they really render.  Intervals: the standard error of the mean over seeds of the *plain* ratio, as
+a relative half-width (``+-``); the blurred ratio of a deterministic sampler varies more between seed
+sets (its few seeds are toroidal offsets of one arrangement).
+Run: ``python eval/sampler_level.py [--spp 1,2,4,8,16] [--seeds 8]``.
 """
 from __future__ import annotations
 
@@ -138,12 +140,13 @@ def measure(spec: str, spp: int, seeds: int, fams):
 
 
 def main(argv=None) -> int:
+    from vcsampler.validation import arg_int, arg_int_list
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--spp", default="1,2,4,8,16", help="comma-separated sample counts")
-    ap.add_argument("--seeds", type=int, default=8, help="seeds per sampler and count (>= 2)")
+    ap.add_argument("--spp", type=arg_int_list(1, 256), default="1,2,4,8,16", help="comma-separated sample counts")
+    ap.add_argument("--seeds", type=arg_int(2), default=8, help="seeds per sampler and count (>= 2)")
     ap.add_argument("--samplers", default=",".join(DEFAULT_SAMPLERS), help="comma-separated entries name[:k=v]")
     args = ap.parse_args(argv)
-    spps = [int(x) for x in args.spp.split(",")]
+    spps = list(args.spp)
     if args.seeds < 2:
         raise SystemExit("--seeds must be >= 2")
     import mitsuba as mi
@@ -160,7 +163,7 @@ def main(argv=None) -> int:
         for n in spps:
             table[(spec, n)] = measure(spec, n, args.seeds, fams)
     print(f"# Sampler-level errors, {SIZE}x{SIZE} pixels, {args.seeds} seeds: ratio independent / sampler "
-          f"(higher is better; +- relative standard error)\n")
+          f"(higher is better; +- relative standard error of the plain ratio)\n")
     for fam in fams:
         print(f"## {fam}\n")
         print("| sampler | " + " | ".join(f"{n} spp: plain / blur / gain" for n in spps) + " |")
@@ -176,7 +179,7 @@ def main(argv=None) -> int:
                 p, b = (np.array(v) for v in res[fam])
                 rel = np.sqrt((p.std(ddof=1) / p.mean()) ** 2 / len(p) + (p0.std(ddof=1) / p0.mean()) ** 2 / len(p0))
                 rp, rb = p0.mean() / p.mean(), b0.mean() / b.mean()
-                row.append(f"{rp:.2f} / {rb:.2f} / {rb / rp:.2f} (+-{100 * rel:.1f}%)")
+                row.append(f"{rp:.2f} / {rb:.2f} / {rb / rp:.2f} (plain +-{100 * rel:.1f}%)")
             print(f"| {spec} | " + " | ".join(row) + " |")
         print()
     return 0

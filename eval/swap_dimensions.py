@@ -138,16 +138,18 @@ def _stats(vals) -> tuple[float, float]:
 
 
 def main(argv=None) -> int:
+    from vcsampler.validation import arg_int
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", required=True, help="built-in scene name or a scene file")
     ap.add_argument("--spp", type=int, default=4, help="sample count, a power of two (default 4)")
-    ap.add_argument("--seeds", type=int, default=64, help="render seeds 0..K-1 (default 64)")
-    ap.add_argument("--size", type=int, default=64, help="film size (default 64)")
+    ap.add_argument("--seeds", type=arg_int(2, 4096), default=64, help="render seeds 0..K-1 (default 64)")
+    ap.add_argument("--size", type=arg_int(8, 1024), default=64, help="film size (default 64)")
     ap.add_argument("--swap", action="append", default=[], help="request indices from zsobol (repeatable)")
     ap.add_argument("--zsobol-offset", type=int, default=0,
                     help="zsobol dimension of request 0 in the swapped sets (default 0: zsobol's own numbering)")
-    ap.add_argument("--cache", default="swap_cache", help="reference cache folder (the harness's layout)")
-    ap.add_argument("--ref-spp", type=int, default=4096, help="reference samples per pixel (default 4096)")
+    ap.add_argument("--cache", default="out/swap_cache", help="reference cache folder (the harness's layout)")
+    ap.add_argument("--ref-spp", type=arg_int(16, 1 << 20), default=4096,
+                    help="reference samples per pixel (default 4096)")
     ap.add_argument("--variant", default=None, help="Mitsuba variant, llvm_* or cuda_* (default: llvm_ad_rgb)")
     ap.add_argument("--property", action="append", default=[], metavar="KEY=VALUE",
                     help="a property of vcsampler (and of the swap sampler), e.g. wavelength_samples=1 (repeatable)")

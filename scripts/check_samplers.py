@@ -28,11 +28,12 @@ from vcsampler.samplers import BUILTIN, PLUGINS  # noqa: E402
 
 
 def main(argv=None) -> int:
+    from vcsampler.validation import arg_int
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samplers", default=",".join((*BUILTIN, *PLUGINS)))
-    ap.add_argument("--seeds", type=int, default=200)
-    ap.add_argument("--spp", type=int, default=16)
-    ap.add_argument("--dims", type=int, default=16)
+    ap.add_argument("--seeds", type=arg_int(4), default=200)
+    ap.add_argument("--spp", type=arg_int(1, 1 << 16), default=16)
+    ap.add_argument("--dims", type=arg_int(4, 64), default=16)
     ap.add_argument("--out", default=None, help="directory for the JSON files (default: a temporary one)")
     args = ap.parse_args(argv)
 

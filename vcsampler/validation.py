@@ -79,3 +79,33 @@ def check_points(points, name: str = "points", *, torus: bool = True) -> np.ndar
     if torus and p.size and (p.min() < 0 or p.max() >= 1):
         raise ValueError(f"{name} must lie in [0, 1)^2, got values in [{p.min()}, {p.max()}]")
     return p
+
+
+def arg_int(minimum: int | None = None, maximum: int | None = None):
+    """An ``argparse`` ``type``: an integer in ``[minimum, maximum]``, else argparse's one-line error
+    naming the option (``argument --spp: must be an integer >= 1, got 0``)."""
+    import argparse
+
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+        try:
+            return check_int(value, "", minimum, maximum)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc).strip()) from None
+    return parse
+
+
+def arg_int_list(minimum: int | None = None, maximum: int | None = None):
+    """An ``argparse`` ``type``: comma-separated integers, each in ``[minimum, maximum]`` (a list)."""
+    import argparse
+    one = arg_int(minimum, maximum)
+
+    def parse(text):
+        parts = [p for p in str(text).split(",") if p.strip()]
+        if not parts:
+            raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}")
+        return [one(p.strip()) for p in parts]
+    return parse
