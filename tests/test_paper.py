@@ -88,3 +88,16 @@ def test_cli_records_its_command_line(tmp_path, monkeypatch):
 def test_cli_rejects_bad_size(tmp_path, capsys):
     assert main(["paper", "-o", str(tmp_path / "x"), "--quick", "--size", "8"]) == 2
     assert "size" in capsys.readouterr().err
+
+
+def test_paper_options_are_checked_before_anything_is_written(tmp_path, capsys):
+    """Out-of-range options are one line naming the option, and no output folder is made."""
+    from vcsampler.cli import main
+    out = tmp_path / "paper"
+    for args, line in ((["--size", "1"], "--size must be an integer >= 16, got 1"),
+                       (["--instances", "0"], "--instances must be an integer >= 1, got 0"),
+                       (["--size", "100000"], "--size: at most 2**31 cells"),
+                       (["--initial-density", "0.9"], "--initial-density must be in (0, 0.5), got 0.9")):
+        assert main(["paper", "-o", str(out), *args]) == 2, args
+        assert line in capsys.readouterr().err, args
+        assert not out.exists(), args

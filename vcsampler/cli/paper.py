@@ -37,7 +37,18 @@ def run(args) -> int:
           "candidates": DEFAULT_CANDIDATES if args.candidates is None else args.candidates, "jobs": args.jobs}
     if args.instances is not None:
         kw["instances"] = args.instances
-    cfg = PaperConfig.quick(**kw) if args.quick else PaperConfig(**kw)
+    try:
+        cfg = (PaperConfig.quick(**kw) if args.quick else PaperConfig(**kw)).check()
+        from ..masks import normalize_shape
+        normalize_shape(cfg.size)  # the mask's own limit (2**31 cells)
+    except ValueError as exc:  # PaperConfig names its fields; the command line names its options
+        message = str(exc)
+        for field_, option in (("size", "--size"), ("instances", "--instances"), ("candidates", "--candidates"),
+                               ("initial_density", "--initial-density"), ("shape:", "--size:")):
+            if message.startswith(field_ + " ") or (field_.endswith(":") and message.startswith(field_)):
+                message = option + message[len(field_):]
+                break
+        raise ValueError(message) from None
     command = shlex.join(["vcsampler", *getattr(args, "argv", ["paper"])])
     reproduce(args.output, cfg, command=command)
     return 0
