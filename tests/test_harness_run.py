@@ -245,8 +245,9 @@ def test_reference_cache_roundtrip(mi_variant, tmp_path):
 def test_non_finite_references_and_renders_are_refused(mi_variant, tmp_path, monkeypatch):
     """A reference with NaN or infinite pixels (Mitsuba's multijitter returns exactly 1.0 now and then,
     which a volumetric path tracer's free-flight distance turns into inf) is refused with one line naming
-    the scene and the way out, before any sampler renders; so is a sampler's render with such pixels --
-    nothing of either is cached (it crashed the report before)."""
+    the scene and the way out, before any sampler renders; a sampler's render with such pixels is kept
+    and flagged, its (scene, sampler, count) cell has no measure, and the report names it (it crashed
+    the report before)."""
     src = sources.BuiltinScene("soft_shadow", 16, mi_variant)
     good = np.ones((16, 16, 3), np.float32)
     bad = good.copy()
@@ -267,11 +268,14 @@ def test_non_finite_references_and_renders_are_refused(mi_variant, tmp_path, mon
             img[0, 0, 0] = np.inf
         return img
     monkeypatch.setattr(runner.interrupt, "render", broken)
-    with pytest.raises(ValueError, match=r"sampler 'independent' rendered 1 NaN or infinite pixels in scene "
-                                         r"'soft_shadow' at 2 spp \(seed 1\)"):
-        runner.run(cfg)
-    done = sorted(p.name for p in (tmp_path / "cache" / "renders").rglob("*.npz"))
-    assert done == ["spp2_seed0.npz"]
+    data = runner.run(cfg)  # a render with such pixels is kept, flagged, and its cell has no measure
+    (rec,) = [r for r in data["records"] if r["seed"] == 1]
+    assert rec["nonfinite_pixels"] == 1
+    summary = report.summarize(data["records"])
+    cell = summary[("soft_shadow", "independent", 2)]
+    assert cell["nonfinite_seeds"] == [1] and all(math.isnan(cell[m][0]) for m in ("mse", "mse_blur1"))
+    path = report.write_report(data, cfg.out)
+    assert "`independent` on soft_shadow at 2 spp (seed 1: 1 pixels)" in path.read_text()
 
 
 def test_report_header_names_the_references_really_used():

@@ -49,8 +49,11 @@ def summarize(records) -> dict:
     for key, rs in groups.items():
         row = {"n": len(rs)}
         names = set(METRICS) | {k for k in rs[0] if k.startswith("tiling") or k in DENOISE_METRICS}
-        for m in names:
-            row[m] = metrics.mean_ci([r.get(m, float("nan")) for r in rs])
+        broken = sorted(int(r["seed"]) for r in rs if r.get("nonfinite_pixels"))
+        for m in names:  # a cell with a render of NaN or infinite pixels has no measure (not the other seeds')
+            row[m] = (float("nan"), float("nan")) if broken else metrics.mean_ci([r.get(m, float("nan")) for r in rs])
+        if broken:
+            row["nonfinite_seeds"] = broken
         # seed 0 pays the kernel compilation: the median over the others is the render time
         ts = [r["time_s"] for r in rs if r["seed"] != 0] or [r["time_s"] for r in rs]
         row["time_s"] = float(np.median(ts))
@@ -487,6 +490,17 @@ def _references_text(data, cfg) -> str:
     return "; ".join(parts) or "no references"
 
 
+def _nonfinite(records) -> list[str]:
+    """``"sampler on scene at N spp (seeds ...: P pixels)"`` for every cell with a non-finite render."""
+    cells = defaultdict(list)
+    for r in records:
+        if r.get("nonfinite_pixels"):
+            cells[(r["scene"], r["sampler"], int(r["spp"]))].append((int(r["seed"]), int(r["nonfinite_pixels"])))
+    return [f"`{smp}` on {scene} at {n} spp (seed{'s' if len(v) > 1 else ''} "
+            f"{', '.join(str(sd) for sd, _ in sorted(v))}: {sum(px for _, px in v)} pixels)"
+            for (scene, smp, n), v in sorted(cells.items())]
+
+
 def _header(data, cfg, samplers, records) -> list[str]:
     scenes_txt = ", ".join(f"{s} ({_resolution(data, s, cfg)} px)" for s in cfg["scenes"])
     out = ["# vcsampler evaluation report\n",
@@ -501,6 +515,12 @@ def _header(data, cfg, samplers, records) -> list[str]:
     missing = cfg.get("extra", {}).get("missing_samplers")
     if missing:
         out.append("\nNot measured in this run: " + "; ".join(missing) + ".")
+    broken = _nonfinite(records)
+    if broken:
+        out.append("\n**Renders with NaN or infinite pixels** (the integrator returned invalid samples with that "
+                   "sampler -- Mitsuba's `multijitter`, `stratified` and `orthogonal` return exactly 1.0 now and "
+                   "then; these (scene, sampler, count) cells have no measure and are left out of every "
+                   "comparison): " + "; ".join(broken) + ".")
     if not denoised(records):
         out.append("\n" + _no_denoiser(cfg))
     out.append("\nAll errors are on the luminance (Rec. 709) of the render minus the reference. Blurred MSE: "

@@ -254,20 +254,21 @@ def _render_seeds(cache, source, ref, entry, tag, dn, used, todo, requested, ref
         t0 = time.perf_counter()
         img = np.array(interrupt.render(sc, spp=used, seed=int(seed)), dtype=np.float32)[..., :3]
         elapsed = time.perf_counter() - t0
+        # NaN or infinite pixels (Mitsuba's multijitter, stratified and orthogonal return exactly 1.0 now
+        # and then, which e.g. a free-flight distance turns into inf): the render is kept with its count,
+        # its measures are NaN, and the report leaves its (scene, sampler, count) out of every comparison
         bad = int(np.count_nonzero(~np.isfinite(img).all(axis=-1)))
-        if bad:  # no measure of it would mean anything; stop before it is cached or averaged
-            raise ValueError(f"sampler {entry!r} rendered {bad} NaN or infinite pixels in scene {source.label!r} "
-                             f"at {used} spp (seed {seed}): the integrator returned invalid samples with it "
-                             f"(Mitsuba's multijitter, stratified and orthogonal samplers can return exactly "
-                             f"1.0); leave it out of --samplers for this scene")
         rec = {"scene": source.label, "sampler": entry, "spp": used, "spp_requested": list(requested),
                "seed": int(seed), "size": w if w == h else f"{w}x{h}", "time_s": elapsed, "code": tag}
-        rec.update(metrics.measure(img, ref_img, SIGMAS, periods))
-        if dn:
+        with np.errstate(invalid="ignore", over="ignore"):  # a broken render's measures are NaN, quietly
+            rec.update(metrics.measure(img, ref_img, SIGMAS, periods))
+            _, spec = metrics.radial_spectrum(metrics.error_image(img, ref_img))
+        if bad:
+            rec["nonfinite_pixels"] = bad
+        if dn and not bad:
             albedo, normal = denoise.render_aovs(sc, used, seed)
             rec.update(denoise.measure(img, albedo, normal, ref_img))
-        _, spec = metrics.radial_spectrum(metrics.error_image(img, ref_img))
-        keep = img if (seed == 0 and used in CROP_SPP) else None
+        keep = img if (seed == 0 and used in CROP_SPP and not bad) else None
         save_render(render_path(cache, source.key, ref, entry, tag, dn, used, seed), rec, spec, keep)
 
 
