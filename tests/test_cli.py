@@ -408,3 +408,24 @@ def test_a_ctrl_c_during_imports_is_an_interrupt(monkeypatch, capsys):
     monkeypatch.setattr(cli, "build_parser", lambda: (_ for _ in ()).throw(ImportError("no numba")))
     with pytest.raises(ImportError):  # an import error that is not an interrupt stays one
         main(["eval"])
+
+
+
+def test_interrupt_render_unwraps_a_keyboard_interrupt_from_dr_jit(monkeypatch):
+    """Ctrl-C inside mi.render comes out as Dr.Jit's RuntimeError caused by a KeyboardInterrupt:
+    interrupt.render raises KeyboardInterrupt (the command line's exit 130), other errors pass through."""
+    import mitsuba as mi
+
+    from vcsampler import interrupt
+
+    def wrapped(*a, **kw):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as ki:
+            raise RuntimeError("drjit.custom(<_RenderOp>): error") from ki
+    monkeypatch.setattr(mi, "render", wrapped)
+    with pytest.raises(KeyboardInterrupt):
+        interrupt.render(object(), spp=1)
+    monkeypatch.setattr(mi, "render", lambda *a, **kw: (_ for _ in ()).throw(RuntimeError("other")))
+    with pytest.raises(RuntimeError, match="other"):
+        interrupt.render(object(), spp=1)

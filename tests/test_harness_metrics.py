@@ -143,3 +143,16 @@ def test_cli_spp_list():
     assert _int_list("1,4, 16") == [1, 4, 16]
     with pytest.raises(ValueError, match="--spp"):
         _int_list("1,a")
+
+
+
+def test_measure_stores_each_blur_under_its_own_sigma():
+    """measure()'s mse_blur1 / mse_blur2 are the blurred MSE at sigma 1 and 2 px (not each other's)."""
+    rng = np.random.default_rng(3)
+    ref = rng.random((32, 32, 3)).astype(np.float32)
+    img = ref + rng.normal(0, 0.1, ref.shape).astype(np.float32)
+    out = metrics.measure(img, ref)
+    e = metrics.error_image(img, ref)
+    assert out["mse_blur1"] == pytest.approx(metrics.blurred_mse(e, 1.0))
+    assert out["mse_blur2"] == pytest.approx(metrics.blurred_mse(e, 2.0))
+    assert out["mse_blur1"] > 1.5 * out["mse_blur2"]

@@ -202,6 +202,14 @@ def test_verdict_and_criteria_logic():
     # zsobol / ours = 2 at every count, ldsampler / ours = 5: both at least 1.25
     assert geo[("s", "zsobol")]["factor"] == pytest.approx(2.0) and geo[("all scenes", "ldsampler")]["met"]
     assert geo[("s", "ldsampler")]["factor"] == pytest.approx(5.0) and geo[("s", "ldsampler")]["counts"] == 3
+    assert geo[("s", "zsobol")]["met"] and geo[("s", "ldsampler")]["met"]  # per scene, not only over all
+    # a peer less than 1.25x above ours misses the factor, per scene and over all scenes
+    for n in (1, 4, 16):
+        put("zsobol", n, 0.4 / n ** 1.3, 0.012 / n)
+    geo2 = {(r["scene"], r["peer"]): r for r in report.criteria(summ, cfg, ["independent", "vcsampler", "zsobol"])
+            if r["criterion"] == "blur_geomean"}
+    assert geo2[("s", "zsobol")]["factor"] == pytest.approx(1.2) and not geo2[("s", "zsobol")]["met"]
+    assert not geo2[("all scenes", "zsobol")]["met"]
     # a tie within the interval counts as not above
     assert report._not_above((1.05, 0.1), (1.0, 0.1)) and not report._not_above((1.5, 0.1), (1.0, 0.1))
     # and the table says which: strictly lowest, or a tie
