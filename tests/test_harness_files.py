@@ -460,3 +460,29 @@ def test_spectrum_files_resolve_against_the_scene_and_key_the_cache(mi, tmp_path
         assert sources.prepare_file(sources.SceneSpec(str(path)), 8, mi.variant()).key != first.key
     finally:
         mi.set_variant(previous)
+
+
+def test_spectrum_files_of_includes_and_defaults_key_the_cache(mi, tmp_path, monkeypatch):
+    """The spectrum file the parser reads is the one hashed: a name in an included file resolves against
+    the scene's folder (as Mitsuba's parser does), and a $parameter takes its <default> value."""
+    (tmp_path / "sub").mkdir()
+    for name in ("a.spd", "b.spd", "sub/a.spd"):
+        (tmp_path / name).write_text("400 0.5\n700 0.8\n")
+    (tmp_path / "sub" / "inc.xml").write_text('<scene version="3.0.0"><bsdf type="diffuse" id="m">'
+                                             '<spectrum name="reflectance" filename="a.spd"/></bsdf></scene>')
+    path = tmp_path / "s.xml"
+    path.write_text('<scene version="3.0.0"><default name="f" value="b.spd"/><integrator type="path"/>'
+                    '<include filename="sub/inc.xml"/><sensor type="perspective"><film type="hdrfilm">'
+                    '<integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>'
+                    '<shape type="sphere"><ref id="m"/></shape><shape type="sphere"><point name="center" x="2" '
+                    'y="0" z="0"/><bsdf type="diffuse"><spectrum name="reflectance" filename="$f"/></bsdf>'
+                    '</shape><emitter type="constant"/></scene>')
+    monkeypatch.chdir(tmp_path / "sub")
+    previous = mi.variant()
+    try:
+        mi.set_variant("scalar_spectral")
+        fs = sources.prepare_file(sources.SceneSpec(str(path)), 8, mi.variant())
+        assert {str((tmp_path / n).resolve()) for n in ("a.spd", "b.spd")} <= set(fs.files)
+        assert str((tmp_path / "sub" / "a.spd").resolve()) not in fs.files
+    finally:
+        mi.set_variant(previous)

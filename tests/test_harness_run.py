@@ -312,3 +312,21 @@ def test_interpolated_values_are_marked():
     assert rank["orthogonal"]["mse_4up_interpolated"] == 1 and rank["vcsampler"]["mse_4up_interpolated"] == 0
     text = "\n".join(report._verdict_section(cfg, summary, samplers) + report._ranking_section(cfg, summary, samplers))
     assert "**orthogonal***" in text and "(1 *1)" in text
+
+
+def test_a_broken_first_seed_keeps_the_denoiser_columns():
+    """A broken render (NaN pixels) has no denoiser measures; when it is seed 0 of its cell the cell still
+    has every column the others have (the report indexed them: KeyError)."""
+    recs = []
+    for sampler in ("independent", "vcsampler"):
+        for seed in range(2):
+            r = {"scene": "s", "sampler": sampler, "spp": 4, "seed": seed, "time_s": 0.1,
+                 **{m: 1.0 for m in report.METRICS}, "mse_oidn": 0.5, "mse_oidn_aux": 0.4}
+            if sampler == "vcsampler" and seed == 0:
+                r = {k: v for k, v in r.items() if not k.startswith("mse_oidn")}
+                r.update({m: float("nan") for m in report.METRICS}, nonfinite_pixels=3)
+            recs.append(r)
+    summary = report.summarize(recs)
+    row = summary[("s", "vcsampler", 4)]
+    assert row["nonfinite_seeds"] == [0] and math.isnan(row["mse_oidn"][0])
+    report.verdict(summary, {"scenes": ["s"], "spp": [4]}, ["independent", "vcsampler"])  # no KeyError

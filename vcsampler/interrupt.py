@@ -115,11 +115,23 @@ def _start_worker(stop, initializer, initargs):
 
 
 def _call(fn, *args, **kwargs):
-    """``fn(*args, **kwargs)`` in a Pool's worker, with Python's SIGINT handler while it runs."""
+    """``fn(*args, **kwargs)`` in a Pool's worker, with Python's SIGINT handler while it runs.
+
+    A task that Ctrl-C interrupts sets the pool's stop event itself: the worker takes the next queued
+    task within milliseconds, before the parent has handled its own KeyboardInterrupt, and that task
+    must not run to its end either."""
     if _STOP is not None and _STOP.is_set():
         raise KeyboardInterrupt("the run was interrupted")
-    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         return fn(*args, **kwargs)
+    except KeyboardInterrupt:
+        if _STOP is not None:
+            _STOP.set()
+        raise
+    except BaseException as exc:  # an interrupt that the task's code wrapped (Dr.Jit's RuntimeError)
+        if _STOP is not None and interrupted(exc):
+            _STOP.set()
+        raise
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)

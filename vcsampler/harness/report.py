@@ -45,10 +45,12 @@ def summarize(records) -> dict:
     groups = defaultdict(list)
     for r in records:
         groups[(r["scene"], r["sampler"], int(r["spp"]))].append(r)
+    # the denoiser's measures in every row once any render has them (a broken render has none)
+    denoised_names = {k for r in records for k in r if k in DENOISE_METRICS}
     out = {}
     for key, rs in groups.items():
         row = {"n": len(rs)}
-        names = set(METRICS) | {k for k in rs[0] if k.startswith("tiling") or k in DENOISE_METRICS}
+        names = set(METRICS) | denoised_names | {k for r in rs for k in r if k.startswith("tiling")}
         broken = sorted(int(r["seed"]) for r in rs if r.get("nonfinite_pixels"))
         for m in names:  # a cell with a render of NaN or infinite pixels has no measure (not the other seeds')
             row[m] = (float("nan"), float("nan")) if broken else metrics.mean_ci([r.get(m, float("nan")) for r in rs])

@@ -247,22 +247,29 @@ def _resolving_from(folder: Path):
 
 
 #: ``<spectrum ... filename="...">`` in a scene file: a file Mitsuba's parser reads itself (its name may
-#: hold ``$parameters``)
+#: hold ``$parameters``); ``<default name=... value=...>``: a parameter's value when ``-D`` does not set it
 _SPECTRUM_FILE = re.compile(r"<spectrum\b[^>]*\bfilename\s*=\s*[\"']([^\"']+)[\"']", re.S)
+_DEFAULT = re.compile(r"<default\b[^>]*\bname\s*=\s*[\"'](\w+)[\"'][^>]*\bvalue\s*=\s*[\"']([^\"']*)[\"']", re.S)
 
 
-def _spectrum_files(xml_files, params: tuple) -> list[Path]:
-    """The spectrum files the scene's XML files name, ``$parameters`` substituted, resolved against the
-    folder of the file that names them (existing ones only: the parser has refused a missing one)."""
-    values = dict(params)
+def _spectrum_files(xml_files, params: tuple, scene_folder: Path) -> list[Path]:
+    """The spectrum files the scene's XML files name, as the parser finds them: ``$parameters``
+    substituted (``-D`` values, else the files' ``<default>`` values), a relative name looked up
+    against the scene file's folder first and then Mitsuba's file resolver -- for a name in an included
+    file too, as the parser does (missing ones are skipped: the parser has refused them)."""
+    import mitsuba as mi
+    texts = [Path(x).read_text(errors="replace") for x in xml_files]
+    values = {k: v for t in texts for k, v in _DEFAULT.findall(t)}
+    values.update(dict(params))
+    fr = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
+    roots = [Path(scene_folder)] + [Path(str(fr[i])) for i in range(len(fr))]
     out = []
-    for xml in xml_files:
-        xml = Path(xml)
-        for name in _SPECTRUM_FILE.findall(xml.read_text(errors="replace")):
+    for text in texts:
+        for name in _SPECTRUM_FILE.findall(text):
             name = re.sub(r"\$(\w+)", lambda m: values.get(m.group(1), m.group(0)), name)
-            f = (xml.parent / name).resolve()
-            if f.is_file():
-                out.append(f)
+            found = next((r / name for r in roots if (r / name).is_file()), None)
+            if found is not None:
+                out.append(found.resolve())
     return out
 
 
@@ -518,7 +525,7 @@ def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = N
         h = scenes.check_size(max(scenes.MIN_SIZE, min(scenes.MAX_SIZE, round(w * h0 / w0))))
     crop = _check_crop(spec.crop, (w, h))
     xml = [Path(str(f)).resolve() for f in state.files]
-    files = tuple(dict.fromkeys(xml + loaded + _spectrum_files(xml, tuple(spec.params))))
+    files = tuple(dict.fromkeys(xml + loaded + _spectrum_files(xml, tuple(spec.params), path.parent)))
     digest = hashlib.sha256()
     blocks = ""
     if variant.startswith("scalar"):  # Mitsuba's block size changes the images of seeded samplers
