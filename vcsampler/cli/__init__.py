@@ -153,6 +153,15 @@ def main(argv: list[str] | None = None) -> int:
         raise
 
 
+def option_message(message: str, options: dict) -> str:
+    """``message`` with a leading field name of a configuration object (``"seeds must be ..."``,
+    ``"shape: ..."``) replaced by the command-line option that sets it (``options``: field -> option)."""
+    for field_, option in options.items():
+        if message.startswith(field_) and message[len(field_):len(field_) + 1] in (" ", ":"):
+            return option + message[len(field_):]
+    return message
+
+
 def _interrupted(command) -> int:
     print(f"vcsampler{f' {command}' if command else ''}: interrupted", file=sys.stderr)
     return 130

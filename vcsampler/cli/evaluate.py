@@ -188,11 +188,8 @@ OPTION_OF = {"seeds": "--seeds", "ref_spp": "--ref-spp", "ref_batches": "--ref-b
 
 
 def _option_message(message: str) -> str:
-    """``message`` with a leading field name of EvalConfig replaced by its option."""
-    for field_, option in OPTION_OF.items():
-        if message.startswith(field_ + " "):
-            return option + message[len(field_):]
-    return message
+    from . import option_message
+    return option_message(message, OPTION_OF)
 
 
 def _size(values, default: int, builtin: bool) -> tuple[int, tuple | None]:

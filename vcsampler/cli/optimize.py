@@ -77,7 +77,7 @@ def add_arguments(p):
 def run(args) -> int:
     from ..io import check_output
     from ..optimize.rotations import TrainingConfig, optimize_rotations
-    from . import check_jobs
+    from . import check_jobs, option_message
 
     out = check_output(args.output, "--output", (".npz",))  # before minutes of work: the file and its log
     log = check_output(out.with_suffix(".json"), "--output's log file (beside it)", (".json",))
@@ -99,8 +99,7 @@ def run(args) -> int:
                              iterations=args.iterations, seed=args.seed, nets=args.nets,
                              net_check=args.net_check, reversed_counts=rev)
     except ValueError as exc:
-        field_, _, rest = str(exc).partition(" must ")
-        raise ValueError(f"{OPTION_OF[field_]} must {rest}" if field_ in OPTION_OF and rest else str(exc)) from None
+        raise ValueError(option_message(str(exc), OPTION_OF)) from None
     t0 = time.perf_counter()
     rset = optimize_rotations(counts, cfg, jobs=args.jobs, progress=not args.no_progress)
     elapsed = time.perf_counter() - t0

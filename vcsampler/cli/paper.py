@@ -1,7 +1,7 @@
 """``vcsampler paper``: reproduce the paper's Table 1 and Figures 1-5 (PNGs + report.md)."""
 from __future__ import annotations
 
-from . import add_jobs, add_output, check_jobs
+from . import add_jobs, add_output, check_jobs, option_message
 
 HELP = "reproduce the paper's Table 1 and Figures 1-5 into a folder (PNGs, table1.csv, report.md)"
 DESCRIPTION = (
@@ -24,6 +24,11 @@ def add_arguments(p):
                    help="best-candidate factor m: ceil(m k) candidates for the (k+1)-th point")
 
 
+#: PaperConfig's field names (and the mask shape's) -> the options that set them, for the error lines
+OPTION_OF = {"size": "--size", "instances": "--instances", "candidates": "--candidates",
+             "initial_density": "--initial-density", "shape": "--size"}
+
+
 def run(args) -> int:
     import shlex
 
@@ -42,13 +47,7 @@ def run(args) -> int:
         from ..masks import normalize_shape
         normalize_shape(cfg.size)  # the mask's own limit (2**31 cells)
     except ValueError as exc:  # PaperConfig names its fields; the command line names its options
-        message = str(exc)
-        for field_, option in (("size", "--size"), ("instances", "--instances"), ("candidates", "--candidates"),
-                               ("initial_density", "--initial-density"), ("shape:", "--size:")):
-            if message.startswith(field_ + " ") or (field_.endswith(":") and message.startswith(field_)):
-                message = option + message[len(field_):]
-                break
-        raise ValueError(message) from None
+        raise ValueError(option_message(str(exc), OPTION_OF)) from None
     command = shlex.join(["vcsampler", *getattr(args, "argv", ["paper"])])
     reproduce(args.output, cfg, command=command)
     return 0

@@ -196,7 +196,7 @@ def criteria(summary, config, samplers) -> list[dict]:
             logs = {p: [] for p in GEOMEAN_PEERS}
             for n in (int(x) for x in xs):
                 mine = _exact(summary, scene, v, "mse_blur1", n)
-                if mine is None:  # no finite measure (the runner refuses such renders)
+                if mine is None:  # no finite measure (a cell with a render of NaN pixels has none)
                     continue
                 if LOW[0] <= n <= LOW[1]:
                     peer = {s: e for s in others if (e := _exact(summary, scene, s, "mse_blur1", n)) is not None}

@@ -229,13 +229,18 @@ def _mi_message(exc) -> str:
     return text
 
 
+def _file_resolver():
+    """This thread's Mitsuba file resolver."""
+    import mitsuba as mi
+    return mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
+
+
 @contextlib.contextmanager
 def _resolving_from(folder: Path):
     """Mitsuba's file resolver with ``folder`` first inside the block, as ``mi.load_file`` has it: the
     parser reads some files itself (a ``<spectrum filename=...>``) relative to the resolver, not to the
     scene file."""
-    import mitsuba as mi
-    fr = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
+    fr = _file_resolver()
     saved = [str(fr[i]) for i in range(len(fr))]
     fr.prepend(str(folder))
     try:
@@ -257,11 +262,10 @@ def _spectrum_files(xml_files, params: tuple, scene_folder: Path) -> list[Path]:
     substituted (``-D`` values, else the files' ``<default>`` values), a relative name looked up
     against the scene file's folder first and then Mitsuba's file resolver -- for a name in an included
     file too, as the parser does (missing ones are skipped: the parser has refused them)."""
-    import mitsuba as mi
     texts = [Path(x).read_text(errors="replace") for x in xml_files]
     values = {k: v for t in texts for k, v in _DEFAULT.findall(t)}
     values.update(dict(params))
-    fr = mi.file_resolver() if hasattr(mi, "file_resolver") else mi.Thread.thread().file_resolver()
+    fr = _file_resolver()
     roots = [Path(scene_folder)] + [Path(str(fr[i])) for i in range(len(fr))]
     out = []
     for text in texts:
