@@ -16,6 +16,7 @@ told to stop raises at once instead of running to its end.
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import threading
 from concurrent.futures import ProcessPoolExecutor
@@ -74,7 +75,8 @@ class Pool(ProcessPoolExecutor):
     runs with Python's handler back in place, so a running task stops as any interrupted code does
     (its files removed by their writers); and once the pool is shut down with ``cancel_futures`` or left
     by an exception, a task a worker has already taken from the queue raises KeyboardInterrupt at once
-    instead of running to its end.
+    instead of running to its end, and the workers get a SIGINT of their own (a task one began after
+    the Ctrl-C had passed it by stops too; idle workers ignore it).
 
     Parameters
     ----------
@@ -97,6 +99,14 @@ class Pool(ProcessPoolExecutor):
     def shutdown(self, wait=True, *, cancel_futures=False):
         if cancel_futures:
             self._stop.set()
+            # a worker that began a task after the Ctrl-C had passed it by (it was idle, ignoring SIGINT,
+            # and took a queued task before the stop event was set) gets its own SIGINT: running tasks stop,
+            # idle workers ignore it
+            for proc in list((getattr(self, "_processes", None) or {}).values()):
+                try:
+                    os.kill(proc.pid, signal.SIGINT)
+                except (OSError, AttributeError, TypeError):  # already gone, or not started
+                    pass
         super().shutdown(wait=wait, cancel_futures=cancel_futures)
 
     def __exit__(self, exc_type, exc, tb):
