@@ -400,25 +400,24 @@ def test_net_shifts_stay_in_the_box_and_tile_the_square():
 
 def test_optimized_rotation_is_uniform_and_reads_the_mask():
     """OptimizedRotation in numpy: (u1, u2) lands in the grid cell of the mask value at the shifted
-    pixel (the offset: the low 6 bits of each 16-bit half of a hash of the key), in the mask of the
-    dimension; over 65536 keys the 64^2 values are hit as often as a uniform draw would (chi-square
-    with 4095 degrees of freedom: mean 4095, sd 90; bound +-5 sd)."""
+    pixel (the offset: offset_index of the pass's counter on the 2 * 6 bits of the 64^2 cells), in the
+    mask of the dimension; over the 65536 counters of one high half every one of the 64^2 values is hit
+    exactly 16 times (the offset is a bijection of the counter, the mask a permutation)."""
     from vcsampler.samplers import hashing
     from vcsampler.samplers.base import NumpyOps
     from vcsampler.samplers.vcsampler import OptimizedRotation
     masks = default_rotations().get(4)
     rot = OptimizedRotation(NumpyOps(), masks)
-    keys = np.arange(1 << 16, dtype=np.uint32)
-    u1, u2 = rot(keys, np.uint32(3), np.uint32(5), np.uint32(9))
+    state = np.arange(1 << 16, dtype=np.uint32) | np.uint32(0x51ED0000)
+    okey = hashing.offset_key(state, np.full(1, 3, dtype=np.uint32))
+    keys = hashing.mix32(np.arange(1 << 16, dtype=np.uint32))
+    u1, u2 = rot(keys, okey, np.uint32(3), np.uint32(5), np.uint32(9), state)
     cell = (u1 >> 26) * 64 + (u2 >> 26)
-    h = hashing.mix32(keys ^ np.uint32(hashing.SALT_A))
-    sx, sy = (5 + (h & 63)) & 63, (9 + ((h >> 16) & 63)) & 63
+    idx = hashing.offset_index(state, hashing.mix32(okey ^ np.uint32(hashing.SALT_A)), 12)
+    sx, sy = (5 + (idx & 63)) & 63, (9 + (idx >> 6)) & 63
     k = 1 + (3 - 1) % 3
     assert np.array_equal(cell, masks.values[k][sy, sx].astype(np.uint32))
-    # offsets: the distribution of mask positions over the keys is close to uniform, so values are too
-    counts = np.bincount(cell.astype(np.int64), minlength=64 * 64)
-    chi2 = ((counts - 16.0) ** 2 / 16.0).sum()
-    assert 4095 - 450 < chi2 < 4095 + 450, chi2
+    assert np.array_equal(np.bincount(cell.astype(np.int64), minlength=64 * 64), np.full(64 * 64, 16))
     assert rot.mask_index(np.uint32(0)) == 0 and rot.mask_index(np.uint32(4)) == 1
     # the jitter under the cell: uniform (Kolmogorov-Smirnov against U[0, 1), 65536 keys, alpha 1e-3)
     from scipy import stats

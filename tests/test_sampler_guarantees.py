@@ -29,14 +29,22 @@ def test_stratum_offsets_alone_make_each_stratum_uniform(monkeypatch, n):
 @pytest.mark.parametrize("side", [48, 64])
 def test_rank_mask_rotation_is_uniform_at_one_pixel(side):
     """``MaskRotation`` (the rank mask's rotations, both the power-of-two and the general path): at one
-    pixel, over 2^16 keys, the rank level is uniform over the M N levels (chi-square over 64 bins) and
-    the jitter inside the level uniform (Kolmogorov-Smirnov), alpha 1e-4 each."""
+    pixel, over 2^16 consecutive seed properties (their offset states and dimension keys), the rank
+    level is uniform over the M N levels (chi-square over 64 bins; exactly uniform for the power-of-two
+    side) and the jitter inside the level uniform (Kolmogorov-Smirnov), alpha 1e-4 each."""
     from vcsampler.masks import cached_mask
     from vcsampler.samplers.vcsampler import MaskRotation, rotation_table
     mask = cached_mask(side, 1.5, 0)
     rot = MaskRotation(NumpyOps(), rotation_table(mask.ranks), side, side)
-    keys = hashing.mix32(np.arange(1 << 16, dtype=np.uint32) * np.uint32(7919))
-    u = rot(keys, np.uint32(hashing.SALT_A), np.uint32(5), np.uint32(9), np.uint32(12345)).astype(np.float64)
+    seeds = np.arange(1 << 16, dtype=np.uint32)
+    state = hashing.offset_state(seeds, np.zeros(1, dtype=np.uint32), np.zeros(1, dtype=np.uint32))
+    keys = hashing.mix32(seeds * np.uint32(7919))
+    okeys = hashing.offset_key(state, np.full(1, 2, dtype=np.uint32))
+    u = rot(keys, okeys, np.uint32(hashing.SALT_A), np.uint32(5), np.uint32(9), np.uint32(12345), state)
+    if side & (side - 1) == 0:
+        levels = (u.astype(np.uint64) * np.uint64(side * side)) >> np.uint64(32)
+        assert np.array_equal(np.bincount(levels.astype(np.int64)), np.full(side * side, (1 << 16) // side ** 2))
+    u = u.astype(np.float64)
     x = u / 2.0 ** 32
     counts = np.histogram(x, bins=64, range=(0, 1))[0]
     assert stats.chisquare(counts).pvalue > 1e-4
@@ -78,6 +86,27 @@ def test_the_seed_property_changes_the_samples(mi, name):
     assert np.array_equal(a[0], c[0]) and np.array_equal(a[1], c[1])
 
 
+def test_no_two_seeds_share_the_film_sets_of_the_pixels(mi):
+    """Pixel estimates of an edge in the film dimension (4 spp, 32^2 px) do not correlate between two
+    seeds: seed properties 0..15 at render seed 0, render seeds 0..15 at property 0.  Offsets hashed
+    from the seed coincided for 1 pair in 4096 (seed properties 10 and 13: r = 0.98, every pixel the
+    same set); the offset counter gives distinct seeds distinct offsets.  Unrelated sets: |r| ~ 0.03
+    (1 / sqrt(1024)); bound 0.3."""
+    y, x = np.mgrid[0:32, 0:32]
+
+    def estimates(seed, render_seed):
+        s = mi.load_dict({"type": "vcsampler", "sample_count": 4, "seed": seed, "film_width": 32,
+                          "film_height": 32})
+        est = sum((lambda v: v[0] + 0.37 * v[1] < 0.61)(s.values_2d(x, y, np.full_like(x, j), 0, render_seed))
+                  for j in range(4)) / 4.0
+        return (est - est.mean()).ravel()
+
+    for runs in ([estimates(k, 0) for k in range(16)], [estimates(0, k) for k in range(16)]):
+        r = np.corrcoef(np.array(runs))
+        np.fill_diagonal(r, 0.0)
+        assert np.abs(r).max() < 0.3, np.unravel_index(np.abs(r).argmax(), r.shape)
+
+
 def test_rounds_past_the_sample_count_are_fresh_and_stratified(mi):
     """advance() past sample_count starts a new round with fresh hashes: each round's 1D values of a
     pixel are stratified (one per stratum of 1/4) and the rounds differ."""
@@ -114,4 +143,4 @@ def test_the_sample_bits_are_those_recorded(mi):
 
 
 #: sha256 prefixes of test_the_sample_bits_are_those_recorded's values (this version's sample values)
-RECORDED_BITS = {1: '33b6fefb83578ff6', 4: '1eee5ba1505f6db1', 6: '960f11965d111c40', 16: '8f64ff77ee304931'}
+RECORDED_BITS = {1: '6862ddd0fecc6bd4', 4: '287725698ec1eb85', 6: '40995b83b797b832', 16: 'de31528f9196128e'}

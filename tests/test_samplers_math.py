@@ -44,19 +44,51 @@ def test_base_sets():
         sobol_02(0)
 
 
-def test_rotation_is_a_bijection_of_the_key():
-    """For a power-of-two mask the rotation u(key) of a pixel is a bijection of the 32-bit dimension key
-    (the shift hash is a bijection of the key, its shift bits and jitter bits partition it, the mask is
-    a permutation): exactly uniform over seeds."""
+def test_rotation_offset_is_a_bijection_of_the_counter():
+    """For a power-of-two mask the rotation's level at a pixel is a bijection of the offset counter
+    modulo the cell count (offset_index is a keyed bijection, the mask a permutation): over the 2^16
+    counters of one high half every level is hit exactly 2^16 / (M N) times, for every dimension key;
+    the jitter is the key's hash shifted down (a bijection of the key)."""
     from vcsampler.samplers.vcsampler import MaskRotation, rotation_table
     ranks = np.random.default_rng(1).permutation(16).reshape(4, 4).astype(np.uint32)
     rot = MaskRotation(NumpyOps(), rotation_table(ranks), 4, 4)
-    key = np.random.default_rng(2).integers(0, 2 ** 32, 200000, dtype=np.uint64).astype(np.uint32)
+    t = np.arange(1 << 16, dtype=np.uint32)
     zero = np.uint32(0)
-    u = rot(key, np.uint32(hashing.SALT_A), zero, zero, zero)
-    assert len(np.unique(u)) == len(np.unique(key))
-    counts = np.bincount((u >> 28).astype(np.int64), minlength=16)
-    assert counts.min() > 0.9 * counts.mean()
+    for high in (0, 0x9E370000):
+        state = t | np.uint32(high)
+        okey = hashing.offset_key(state, np.full(1, 3, dtype=np.uint32))
+        assert len(np.unique(okey)) == 1  # the key does not see the counter
+        for key in (np.array([7], dtype=np.uint32), np.array([0xDEADBEEF], dtype=np.uint32)):
+            u = rot(key, okey, np.uint32(hashing.SALT_A), zero, zero, zero, state)
+            assert np.array_equal(np.bincount((u >> 28).astype(np.int64), minlength=16), np.full(16, 4096))
+            assert len(np.unique(u & np.uint32((1 << 28) - 1))) == 1  # jitter: from the key alone
+    keys = np.arange(1 << 16, dtype=np.uint32)
+    u = rot(keys, okey[:1], np.uint32(hashing.SALT_A), zero, zero, zero, state[:1])
+    assert np.array_equal(u & np.uint32((1 << 28) - 1), hashing.mix32(keys ^ np.uint32(hashing.SALT_A)) >> 4)
+
+
+def test_offset_index_is_a_bijection_and_distinct_seeds_get_distinct_offsets():
+    """offset_index is a bijection of the counter on 2**bits cells for any key (bits 1..18); the
+    counter is a bijection of each of (seed property, render seed, round) in a 2^16 block, so 4096
+    consecutive values of any one input put a 64^2 mask under 4096 distinct offsets -- no two seeds
+    render with the same offset (hashed offsets collided for 1 pair in 4096: seed properties 10 and 13
+    did)."""
+    rng = np.random.default_rng(5)
+    for bits in range(1, 19):
+        t = np.arange(1 << min(bits, 16), dtype=np.uint32)
+        for key in rng.integers(0, 2 ** 32, (3, 1), dtype=np.uint64).astype(np.uint32):
+            idx = hashing.offset_index(t, key, bits)
+            assert idx.max() < (1 << bits) and len(np.unique(idx)) == len(t), bits
+    s = np.arange(4096, dtype=np.uint32)
+    zero, one = np.zeros(1, dtype=np.uint32), np.ones(1, dtype=np.uint32)
+    for state in (hashing.offset_state(s, zero, zero), hashing.offset_state(one, s, zero),
+                  hashing.offset_state(one, 4 * one, s)):
+        key = hashing.offset_key(state, np.zeros(1, dtype=np.uint32))
+        assert len(np.unique(hashing.offset_index(state, key, 12))) == 4096
+    # and offsets of the same pass differ between dimensions (their keys do)
+    st = hashing.offset_state(np.full(64, 10, dtype=np.uint32), zero, zero)
+    offs = hashing.offset_index(st, hashing.offset_key(st, np.arange(64, dtype=np.uint32)), 12)
+    assert len(np.unique(offs)) > 60
 
 
 def test_binding_helpers():

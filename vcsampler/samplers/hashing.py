@@ -47,6 +47,53 @@ def to_unit_float(h, float_type):
     return float_type(h >> 8) * (1.0 / 16777216.0)
 
 
+# ---- toroidal offsets of the masks: distinct for distinct seeds -----------------------------------
+
+#: odd multipliers of the render seed and of the round in the offset counter (:func:`offset_state`):
+#: chosen so that no change of the three inputs by at most 8 each leaves the counter's low 10, 12, 14
+#: or 16 bits unchanged
+OFFSET_MUL_SEED = 0xF829
+OFFSET_MUL_ROUND = 0x1639
+
+
+def offset_state(base, render_seed, rnd):
+    """The offset state of a pass: ``(hash of the inputs' high halves) << 16 | t``, where the *offset
+    counter* ``t = (base + render_seed * OFFSET_MUL_SEED + rnd * OFFSET_MUL_ROUND) mod 2**16``.
+
+    ``base``: the ``seed`` property, ``render_seed``: the seed of the render, ``rnd``: the round (all
+    unsigned 32-bit).  While the high halves stay fixed, ``t`` is a bijection of each input modulo
+    ``2**16`` (the multipliers are odd), so 65536 consecutive values of any one input give 65536
+    distinct counters, and :func:`offset_index` maps distinct counters to distinct offsets.
+    """
+    t = (base + render_seed * OFFSET_MUL_SEED + rnd * OFFSET_MUL_ROUND) & 0xFFFF
+    high = combine(combine(mix32((base >> 16) + GOLDEN), render_seed >> 16), rnd >> 16)
+    return (high & 0xFFFF0000) | t
+
+
+def offset_key(state, dim):
+    """The offset key of dimension ``dim`` in a pass of offset state ``state``: a hash of the state's
+    high half and the dimension only, the same for every value of the counter."""
+    return mix32((state >> 16) + (dim + 1) * GOLDEN)
+
+
+def offset_index(state, key, bits: int):
+    """The toroidal offset, a cell index in ``[0, 2**bits)``, of a mask with ``2**bits`` cells.
+
+    A bijection of the counter ``t = state mod 2**16`` for every ``key`` (``bits <= 16``): xor with
+    the key, multiplications by odd numbers modulo ``2**bits`` and ``x ^= x >> s`` are bijections of
+    ``Z / 2**bits``, and so is adding the key's high half.  So two passes whose counters differ modulo
+    ``2**bits`` put every mask under different offsets (for ``bits > 16``, counters that differ at all),
+    and a counter uniform modulo ``2**bits`` gives an exactly uniform offset.
+    """
+    m = (1 << bits) - 1
+    x = ((state & 0xFFFF) ^ key) & m
+    x = (x * 0x2C1B3C6D) & m
+    x = x ^ (x >> max(1, (bits + 1) // 2))
+    x = (x * 0x297A2D39) & m
+    x = x ^ (x >> max(1, bits // 3))
+    return (x + (key >> 16)) & m
+
+
 # ---- pure-Python int versions (for keys computed once per render in Python) --------------------
 
 def mix32_int(x: int) -> int:

@@ -74,12 +74,15 @@ stochastic dither array, Section 3.3) and let ``n`` be the samples per pixel.  E
 
     u_d(x, y) = (r[(y + oy) mod M, (x + ox) mod N] + jitter) / (MN)
 
-read from the tiled mask under a toroidal shift ``(ox, oy)`` hashed from (seed, dimension, round) --
-a different shift for every dimension and for both coordinates of a 2D dimension, so dimensions are
-decorrelated while each is the mask itself: blue noise across the screen (Georgiev and Fajardo 2016,
-"dithered sampling").  The ``jitter`` (the hash bits the shift did not use, for power-of-two masks)
-spreads a rank over its level ``[r, r+1) / MN``: for a uniformly random shift ``u`` is exactly uniform
-on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (Cranley and Patterson
+read from the tiled mask under a toroidal shift ``(ox, oy)`` -- a different shift for every dimension
+and for both coordinates of a 2D dimension, so dimensions are decorrelated while each is the mask
+itself: blue noise across the screen (Georgiev and Fajardo 2016, "dithered sampling").  For
+power-of-two masks the shift is a keyed bijection of the pass's 16-bit *offset counter*
+(:func:`~vcsampler.samplers.hashing.offset_state`, :func:`~vcsampler.samplers.hashing.offset_index`):
+two seeds (or rounds) never put a mask under the same shift, so no two renders share their pixels'
+sets; other sides hash it from (seed, dimension, round).  The ``jitter`` (a hash of the dimension's
+key) spreads a rank over its level ``[r, r+1) / MN``: for a uniformly random shift ``u`` is exactly
+uniform on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (Cranley and Patterson
 1976) of a per-pixel stratified base set by ``u``:
 
 * 1D dimensions -- ``(k' + u) / n`` with ``k' = (perm_d(j) + c_d) mod n``: the rotation ``u / n`` stays
@@ -308,7 +311,7 @@ class MaskRotation:
         self.level_shift = size.bit_length() - 1 if size & (size - 1) == 0 else None
         self.size = size
         pow2 = lambda n: n & (n - 1) == 0  # noqa: E731
-        self.split_bits = pow2(rows) and pow2(cols) and rows <= 65536 and cols <= 65536
+        self.split_bits = pow2(rows) and pow2(cols) and rows * cols <= 1 << 24
 
     def _wrap(self, v, n):
         return self.ops.select(v >= n, v - n, v)
@@ -316,18 +319,24 @@ class MaskRotation:
     def _mod(self, h, n):
         return h & (n - 1) if n & (n - 1) == 0 else h % n
 
-    def _shifts(self, key, salt):
-        """Toroidal shift ``(ox, oy)``, uniform on the cells: from the low and high 16 bits of one
-        hash for power-of-two sides up to 65536 (exactly uniform), else from two hashes."""
+    def _shifts(self, key, okey, salt, state):
+        """Toroidal shift ``(ox, oy)``, uniform on the cells.  Power-of-two sides up to 65536: the cell
+        :func:`~vcsampler.samplers.hashing.offset_index` of the pass's offset counter (distinct for
+        distinct seeds, see there) and, for the jitter, a hash of the dimension key; otherwise two hashes
+        of the key."""
         h1 = hashing.mix32(key ^ salt)
         if self.split_bits:
-            return h1, h1 & (self.cols - 1), (h1 >> 16) & (self.rows - 1)
+            a = self.cols.bit_length() - 1
+            idx = hashing.offset_index(state, hashing.mix32(okey ^ salt), self.level_shift)
+            return h1, idx & (self.cols - 1), idx >> a
         h2 = hashing.mix32(h1 ^ hashing.SALT_F)
         return h2, self._mod(h1, self.cols), self._mod(h2, self.rows)
 
-    def __call__(self, key, salt, mx, my, pixkey):
-        """Rotation for dimension key ``key`` and coordinate ``salt``; ``mx, my``: pixel mod (cols, rows)."""
-        h, ox, oy = self._shifts(key, salt)
+    def __call__(self, key, okey, salt, mx, my, pixkey, state):
+        """Rotation for dimension key ``key``, offset key ``okey`` (:func:`~vcsampler.samplers.hashing.
+        offset_key`) and coordinate ``salt``; ``mx, my``: pixel mod (cols, rows); ``state``: the pass's
+        offset state."""
+        h, ox, oy = self._shifts(key, okey, salt, state)
         sx = self._wrap(mx + ox, self.cols)
         sy = self._wrap(my + oy, self.rows)
         start = self.ops.gather(self.table, sy * self.cols + sx)
@@ -336,14 +345,12 @@ class MaskRotation:
     def _jitter(self, h, pixkey):
         """Offset inside the rank's level ``[0, 2**32 / (M N))``, uniform and independent of the shift.
 
-        Power-of-two sides: the ``32 - log2(M N)`` bits of the shift hash that the shift did not use
-        (bits ``a..15`` and ``16 + b..31`` for ``N = 2**a``, ``M = 2**b``) -- exactly uniform.
-        Otherwise: a further hash of (shift hash, pixel), divided down to the level width.
+        Power-of-two sides: the top ``32 - log2(M N)`` bits of a hash of the dimension key (the shift
+        comes from the offset counter) -- exactly uniform.  Otherwise: a further hash of (shift hash,
+        pixel), divided down to the level width.
         """
         if self.split_bits:
-            a, b = self.cols.bit_length() - 1, self.rows.bit_length() - 1
-            low = (h >> a) & ((1 << (16 - a)) - 1)
-            return low | ((h >> (16 + b)) << (16 - a)) if b < 16 else low
+            return h >> self.level_shift
         jit = hashing.mix32(h ^ pixkey ^ hashing.SALT_E)
         return jit // self.size
 
@@ -446,18 +453,20 @@ class Lanes(NamedTuple):
     pixkey: object  # hash of the absolute pixel coordinates
     rx: object = None  # pixel column modulo the side of the optimised rotation masks
     ry: object = None  # pixel row modulo that side
+    ostate: object = 0  # offset state of the pass (:func:`vcsampler.samplers.hashing.offset_state`)
 
 
 class OptimizedRotation:
     """``(u1, u2)`` of a 2D dimension in fixed point from the optimised rotation masks of one sample count.
 
     Dimension 0 (Mitsuba's film position) reads mask 0, a later dimension ``d`` mask
-    ``1 + (d - 1) mod (K - 1)``; each under a toroidal offset hashed from (seed, dimension, round), so
-    dimensions sharing a mask are decorrelated.  The value ``v`` of the pixel is the grid cell
-    ``(v >> log2 M, v & (M - 1))``; the bits below it are a uniform jitter: for ``u1`` the bits of the
-    offset's hash that the offset did not use, for ``u2`` a second hash.
-    With the offset and jitter uniform and the mask a permutation, ``(u1, u2)`` is exactly uniform on
-    ``[0, 1)^2`` (proof: :mod:`vcsampler.optimize.rotations`).
+    ``1 + (d - 1) mod (K - 1)``; each under a toroidal offset, the cell
+    :func:`~vcsampler.samplers.hashing.offset_index` of the pass's offset counter keyed by the dimension:
+    distinct seeds (and rounds) put a mask under distinct offsets, and dimensions sharing a mask are
+    decorrelated by their keys.  The value ``v`` of the pixel is the grid cell
+    ``(v >> log2 M, v & (M - 1))``; the bits below it are a uniform jitter, the top bits of two hashes of
+    the dimension key.  With the offset and jitter uniform and the mask a permutation, ``(u1, u2)`` is
+    exactly uniform on ``[0, 1)^2`` (proof: :mod:`vcsampler.optimize.rotations`).
     """
 
     def __init__(self, ops, masks):
@@ -473,18 +482,19 @@ class OptimizedRotation:
             return dim * 0
         return self.ops.select(dim == 0, dim * 0, 1 + (dim + (self.count - 2)) % (self.count - 1))
 
-    def __call__(self, key, dim, rx, ry):
+    def __call__(self, key, okey, dim, rx, ry, state):
+        """``(u1, u2)`` for dimension key ``key``, offset key ``okey`` and offset state ``state``
+        (:mod:`vcsampler.samplers.hashing`); ``rx, ry``: the pixel modulo the masks' side."""
         M, b = self.side, self.bits
-        h = hashing.mix32(key ^ hashing.SALT_A)
-        sx = (rx + (h & (M - 1))) & (M - 1)
-        sy = (ry + ((h >> 16) & (M - 1))) & (M - 1)
+        idx = hashing.offset_index(state, hashing.mix32(okey ^ hashing.SALT_A), 2 * b)
+        sx = (rx + (idx & (M - 1))) & (M - 1)
+        sy = (ry + (idx >> b)) & (M - 1)
         v = self.ops.gather(self.table, self.mask_index(dim) * (M * M) + sy * M + sx)
-        # the jitter below the value's cell, independent of the offset: for u1 the 32 - 2b bits of h the
-        # offset did not use (bits b..15 and 16+b..31), put right under the cell's b bits -- at least the
-        # 24 - b a float sample resolves, for M <= 256; for u2 a second hash
-        free = ((h >> b) & ((1 << (16 - b)) - 1)) | ((h >> (16 + b)) << (16 - b))
+        # the jitter below the value's cell, independent of the offset (which comes from the counter):
+        # the top 32 - b bits of two hashes of the dimension key
+        j1 = hashing.mix32(key ^ hashing.SALT_A) >> b
         j2 = hashing.mix32(key ^ hashing.SALT_B) >> b
-        return ((v >> b) << (32 - b)) | (free << b), ((v & (M - 1)) << (32 - b)) | j2
+        return ((v >> b) << (32 - b)) | j1, ((v & (M - 1)) << (32 - b)) | j2
 
 
 class Values:
@@ -534,11 +544,11 @@ class Values:
         inside the stratum, so the pixel's error is a smooth 1-periodic function of the mask value ``u``
         -- blue noise at any sample count."""
         ops, n = self.ops, self.n
-        key = dimension_key(lanes.rkey, dim)
+        key, okey, st = dimension_key(lanes.rkey, dim), hashing.offset_key(lanes.ostate, dim), lanes.ostate
         if self.rotation_1d is not None:
-            u = self.rotation_1d(key, hashing.SALT_A, lanes.rx, lanes.ry, lanes.pixkey)
+            u = self.rotation_1d(key, okey, hashing.SALT_A, lanes.rx, lanes.ry, lanes.pixkey, st)
         else:
-            u = self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey)
+            u = self.rotation(key, okey, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey, st)
         if n == 1:
             return u
         k = _stratum_index(ops, hashing.combine(key, lanes.pixkey), lanes.index, n)
@@ -559,16 +569,16 @@ class Values:
         finest stratum.
         """
         ops, n, base = self.ops, self.n, self.base
-        key = dimension_key(lanes.rkey, dim)
+        key, okey, st = dimension_key(lanes.rkey, dim), hashing.offset_key(lanes.ostate, dim), lanes.ostate
+        rank_u = lambda salt: self.rotation(key, okey, salt, lanes.mx, lanes.my, lanes.pixkey, st)  # noqa: E731
         if self.optimized is not None:
-            ux, uy = self.optimized(key, dim, lanes.rx, lanes.ry)
+            ux, uy = self.optimized(key, okey, dim, lanes.rx, lanes.ry, st)
             if self.limit:  # later dimensions: the rank mask (property optimized_dimensions)
                 rank = dim >= self.limit
-                ux = ops.select(rank, self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey), ux)
-                uy = ops.select(rank, self.rotation(key, hashing.SALT_B, lanes.mx, lanes.my, lanes.pixkey), uy)
+                ux = ops.select(rank, rank_u(hashing.SALT_A), ux)
+                uy = ops.select(rank, rank_u(hashing.SALT_B), uy)
         else:
-            ux = self.rotation(key, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey)
-            uy = self.rotation(key, hashing.SALT_B, lanes.mx, lanes.my, lanes.pixkey)
+            ux, uy = rank_u(hashing.SALT_A), rank_u(hashing.SALT_B)
         if n == 1:
             return base[0] + ux, base[1] + uy
         pkey = hashing.combine(key, lanes.pixkey)
@@ -714,7 +724,7 @@ class VCSampler(ScreenSampler):
     def _lanes(self) -> Lanes:
         m = self._rside
         rx, ry = ((self._mx & (m - 1), self._my & (m - 1)) if self._derive_r else (self._rx, self._ry))
-        return Lanes(self._rkey, self._sample_index(), self._mx, self._my, self._pixkey, rx, ry)
+        return Lanes(self._rkey, self._sample_index(), self._mx, self._my, self._pixkey, rx, ry, self._ostate)
 
     def _sample_1d(self):
         return self._tables.values.value_1d(self._lanes(), self._next_dim())
@@ -736,8 +746,9 @@ class VCSampler(ScreenSampler):
         rows, cols = self.mask.shape
         u = lambda a: ops.u32(hashing.u32(a.ravel()))  # noqa: E731
         rkey = ops.u32([hashing.combine_int(self.render_key(render_seed), 0)])
+        ostate = self.offset_state(render_seed, 0)
         m = self._rside
-        lanes = Lanes(rkey, u(index), u(x % cols), u(y % rows), pixel_key(u(x), u(y)), u(x % m), u(y % m))
+        lanes = Lanes(rkey, u(index), u(x % cols), u(y % rows), pixel_key(u(x), u(y)), u(x % m), u(y % m), ostate)
         vx, vy = self._tables.values.value_2d(lanes, ops.u32([dimension]))
         return tuple(np.asarray(ops.to_float(v), dtype=np.float64).reshape(x.shape) for v in (vx, vy))
 
