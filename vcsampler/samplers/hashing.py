@@ -63,7 +63,10 @@ def offset_state(base, render_seed, rnd):
     ``base``: the ``seed`` property, ``render_seed``: the seed of the render, ``rnd``: the round (all
     unsigned 32-bit).  While the high halves stay fixed, ``t`` is a bijection of each input modulo
     ``2**16`` (the multipliers are odd), so 65536 consecutive values of any one input give 65536
-    distinct counters, and :func:`offset_index` maps distinct counters to distinct offsets.
+    distinct counters, and :func:`offset_index` maps distinct counters to distinct offsets.  A mask of
+    ``2**b`` cells has only ``2**b`` offsets: counters equal modulo ``2**b`` (say seeds ``2**b`` apart,
+    4096 for the 64 x 64 rotation masks) share the offset in every dimension -- of more than ``2**b``
+    seeds some must share it; random offsets would give twice as many coinciding pairs.
     """
     t = (base + render_seed * OFFSET_MUL_SEED + rnd * OFFSET_MUL_ROUND) & 0xFFFF
     high = combine(combine(mix32((base >> 16) + GOLDEN), render_seed >> 16), rnd >> 16)
