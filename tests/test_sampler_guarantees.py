@@ -143,4 +143,4 @@ def test_the_sample_bits_are_those_recorded(mi):
 
 
 #: sha256 prefixes of test_the_sample_bits_are_those_recorded's values (this version's sample values)
-RECORDED_BITS = {1: '6862ddd0fecc6bd4', 4: '287725698ec1eb85', 6: '40995b83b797b832', 16: 'de31528f9196128e'}
+RECORDED_BITS = {1: '3c04034620b66612', 4: '5b68eb57a9664b9d', 6: '8cfdf76327543fd5', 16: '35ee18d376a29460'}

@@ -91,6 +91,22 @@ def test_offset_index_is_a_bijection_and_distinct_seeds_get_distinct_offsets():
     assert len(np.unique(offs)) > 60
 
 
+def test_offsets_of_two_dimensions_are_unrelated_over_the_counters():
+    """The relative toroidal offset of two dimensions' 64 x 64 masks, over the 4096 counters of a block,
+    is spread like that of independent random offsets: over 300 random key pairs no value is taken by
+    more than 40 counters (independent offsets: about 6-18, the maximum of 4096 draws into 4096 cells;
+    a single key xor before a fixed permutation reached 3904 for some pairs)."""
+    rng = np.random.default_rng(11)
+    t = np.arange(4096, dtype=np.uint32)
+    worst = 0
+    for k1, k2 in rng.integers(0, 2 ** 32, (300, 2), dtype=np.uint64).astype(np.uint32):
+        a = hashing.offset_index(t, np.full(1, k1, dtype=np.uint32), 12).astype(np.int64)
+        b = hashing.offset_index(t, np.full(1, k2, dtype=np.uint32), 12).astype(np.int64)
+        rel = ((b & 63) - (a & 63)) % 64 + 64 * (((b >> 6) - (a >> 6)) % 64)
+        worst = max(worst, int(np.bincount(rel).max()))
+    assert worst <= 40, worst
+
+
 def test_binding_helpers():
     assert binding.auto_block_size(12, 10, 3) == 8 and binding.auto_block_size(70, 33, 3) == 32
     assert binding.spiral_blocks(3, 3, 1)[:5] == ((1, 1), (2, 1), (2, 2), (1, 2), (0, 2))

@@ -82,19 +82,26 @@ def offset_key(state, dim):
 def offset_index(state, key, bits: int):
     """The toroidal offset, a cell index in ``[0, 2**bits)``, of a mask with ``2**bits`` cells.
 
-    A bijection of the counter ``t = state mod 2**16`` for every ``key`` (``bits <= 16``): xor with
-    the key, multiplications by odd numbers modulo ``2**bits`` and ``x ^= x >> s`` are bijections of
-    ``Z / 2**bits``, and so is adding the key's high half.  So two passes whose counters differ modulo
+    A bijection of the counter ``t = state mod 2**16`` for every ``key`` (``bits <= 16``): three rounds
+    of ``x *= odd; x ^= x >> s`` modulo ``2**bits``, with other bits of the key xored in before the
+    first two -- each step a bijection of ``Z / 2**bits``.  So two passes whose counters differ modulo
     ``2**bits`` put every mask under different offsets (for ``bits > 16``, counters that differ at all),
-    and a counter uniform modulo ``2**bits`` gives an exactly uniform offset.
+    and a counter uniform modulo ``2**bits`` gives an exactly uniform offset.  The key bits between the
+    rounds make the offsets of two dimensions (two keys) unrelated over the counters: the relative 2D
+    offset of two 64 x 64 masks takes no value for more than 18 of the 4096 counters over 1000 random
+    key pairs, as random offsets would (one xor before a fixed permutation left it constant on up to
+    3904 of them for some key pairs).
     """
     m = (1 << bits) - 1
     x = ((state & 0xFFFF) ^ key) & m
     x = (x * 0x2C1B3C6D) & m
     x = x ^ (x >> max(1, (bits + 1) // 2))
+    x = (x ^ (key >> 11)) & m
     x = (x * 0x297A2D39) & m
     x = x ^ (x >> max(1, bits // 3))
-    return (x + (key >> 16)) & m
+    x = (x ^ (key >> 21)) & m
+    x = (x * 0x9E3779B1) & m
+    return x ^ (x >> max(1, (bits + 1) // 2))
 
 
 # ---- pure-Python int versions (for keys computed once per render in Python) --------------------
