@@ -156,3 +156,28 @@ def test_measure_stores_each_blur_under_its_own_sigma():
     assert out["mse_blur1"] == pytest.approx(metrics.blurred_mse(e, 1.0))
     assert out["mse_blur2"] == pytest.approx(metrics.blurred_mse(e, 2.0))
     assert out["mse_blur1"] > 1.5 * out["mse_blur2"]
+
+
+def test_compare_runs_script(eval_script, tmp_path, capsys):
+    """eval/compare_runs.py: B / A per cell and its geometric mean; a run twice as bad reads 2 with an
+    interval around it; cells in one run only are left out; a missing folder or metric is one line."""
+    mod = eval_script("compare_runs")
+    rng = np.random.default_rng(4)
+    cols = "scene,sampler,spp,seed,mse,mse_blur1\n"
+    for name, scale in (("a", 1.0), ("b", 2.0)):
+        (tmp_path / name).mkdir()
+        lines = [f"s{k},x,{spp},{seed},{scale * v},{scale * v / 2}"
+                 for k in range(3) for spp in (4, 16) for seed, v in enumerate(rng.uniform(0.8, 1.2, 12))]
+        if name == "b":
+            lines.append("only_b,x,4,0,1,1")
+        (tmp_path / name / "measurements.csv").write_text(cols + "\n".join(lines) + "\n")
+    rows, summary = mod.compare(mod.read_runs(tmp_path / "a", "mse"), mod.read_runs(tmp_path / "b", "mse"))
+    assert len(rows) == 6 and all(lo < r < hi for _, r, lo, hi in rows)
+    g, lo, hi, n = summary["x"]
+    assert n == 6 and lo < 2.0 < hi and 1.8 < g < 2.2 and hi / lo < 1.3
+    assert mod.main([str(tmp_path / "a"), str(tmp_path / "b")]) == 0
+    assert "geometric mean" in capsys.readouterr().out
+    with pytest.raises(SystemExit, match="does not exist"):
+        mod.read_runs(tmp_path / "nope", "mse")
+    with pytest.raises(SystemExit, match="--metric 'lowfreq'"):
+        mod.read_runs(tmp_path / "a", "lowfreq")
