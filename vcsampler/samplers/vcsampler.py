@@ -79,8 +79,8 @@ and for both coordinates of a 2D dimension, so dimensions are decorrelated while
 itself: blue noise across the screen (Georgiev and Fajardo 2016, "dithered sampling").  For
 power-of-two masks the shift is a keyed bijection of the pass's 16-bit *offset counter*
 (:func:`~vcsampler.samplers.hashing.offset_state`, :func:`~vcsampler.samplers.hashing.offset_index`):
-two seeds (or rounds) never put a mask under the same shift, so no two renders share their pixels'
-sets; other sides hash it from (seed, dimension, round).  The ``jitter`` (a hash of the dimension's
+two seeds (or rounds) less than ``MN`` apart never put the mask under the same shift, so no two such
+renders share their pixels' sets; other sides hash it from (seed, dimension, round).  The ``jitter`` (a hash of the dimension's
 key) spreads a rank over its level ``[r, r+1) / MN``: for a uniformly random shift ``u`` is exactly
 uniform on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (Cranley and Patterson
 1976) of a per-pixel stratified base set by ``u``:
