@@ -80,10 +80,10 @@ itself: blue noise across the screen (Georgiev and Fajardo 2016, "dithered sampl
 power-of-two masks the shift is a keyed bijection of the pass's 16-bit *offset counter*
 (:func:`~vcsampler.samplers.hashing.offset_state`, :func:`~vcsampler.samplers.hashing.offset_index`):
 two seeds (or rounds) less than ``MN`` apart never put the mask under the same shift, so no two such
-renders share their pixels' sets; other sides hash it from (seed, dimension, round).  The ``jitter`` (a hash of the dimension's
-key) spreads a rank over its level ``[r, r+1) / MN``: for a uniformly random shift ``u`` is exactly
-uniform on ``[0, 1)``.  Sample ``j`` of the pixel is then a Cranley-Patterson rotation (Cranley and Patterson
-1976) of a per-pixel stratified base set by ``u``:
+renders share their pixels' sets; other sides hash it from (seed, dimension, round).  The ``jitter``
+(a hash of the dimension's key) spreads a rank over its level ``[r, r+1) / MN``: for a uniformly
+random shift ``u`` is exactly uniform on ``[0, 1)``.  Sample ``j`` of the pixel is then a
+Cranley-Patterson rotation (Cranley and Patterson 1976) of a per-pixel stratified base set by ``u``:
 
 * 1D dimensions -- ``(k' + u) / n`` with ``k' = (perm_d(j) + c_d) mod n``: the rotation ``u / n`` stays
   inside the stratum, so the pixel's ``n`` samples are exactly one per stratum ``[i/n, (i+1)/n)``, and
