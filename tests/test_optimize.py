@@ -401,15 +401,15 @@ def test_net_shifts_stay_in_the_box_and_tile_the_square():
 def test_optimized_rotation_is_uniform_and_reads_the_mask():
     """OptimizedRotation in numpy: (u1, u2) lands in the grid cell of the mask value at the shifted
     pixel (the offset: offset_index of the pass's counter on the 2 * 6 bits of the 64^2 cells), in the
-    mask of the dimension; over the 65536 counters of one high half every one of the 64^2 values is hit
+    mask of the dimension; over 65536 consecutive counters every one of the 64^2 values is hit
     exactly 16 times (the offset is a bijection of the counter, the mask a permutation)."""
     from vcsampler.samplers import hashing
     from vcsampler.samplers.base import NumpyOps
     from vcsampler.samplers.vcsampler import OptimizedRotation
     masks = default_rotations().get(4)
     rot = OptimizedRotation(NumpyOps(), masks)
-    state = np.arange(1 << 16, dtype=np.uint32) | np.uint32(0x51ED0000)
-    okey = hashing.offset_key(state, np.full(1, 3, dtype=np.uint32))
+    state = np.arange(1 << 16, dtype=np.uint32) + np.uint32(0x51ED0123)
+    okey = hashing.offset_key(np.full(1, 3, dtype=np.uint32))
     keys = hashing.mix32(np.arange(1 << 16, dtype=np.uint32))
     u1, u2 = rot(keys, okey, np.uint32(3), np.uint32(5), np.uint32(9), state)
     cell = (u1 >> 26) * 64 + (u2 >> 26)

@@ -39,7 +39,7 @@ def test_rank_mask_rotation_is_uniform_at_one_pixel(side):
     seeds = np.arange(1 << 16, dtype=np.uint32)
     state = hashing.offset_state(seeds, np.zeros(1, dtype=np.uint32), np.zeros(1, dtype=np.uint32))
     keys = hashing.mix32(seeds * np.uint32(7919))
-    okeys = hashing.offset_key(state, np.full(1, 2, dtype=np.uint32))
+    okeys = hashing.offset_key(np.full(1, 2, dtype=np.uint32))
     u = rot(keys, okeys, np.uint32(hashing.SALT_A), np.uint32(5), np.uint32(9), np.uint32(12345), state)
     if side & (side - 1) == 0:
         levels = (u.astype(np.uint64) * np.uint64(side * side)) >> np.uint64(32)
@@ -107,6 +107,30 @@ def test_no_two_seeds_share_the_film_sets_of_the_pixels(mi):
         assert np.abs(r).max() < 0.3, np.unravel_index(np.abs(r).argmax(), r.shape)
 
 
+def test_a_new_seed_property_or_render_seed_reuses_the_kernels(mi, jit_variant):
+    """The seeds reach the kernels as data (opaque), not literals: a sampler with another ``seed``
+    property, seeded with another render seed, launches only kernels the first one compiled."""
+    import drjit as dr
+
+    def kernels(seed, render_seed):
+        s = mi.load_dict({"type": "vcsampler", "sample_count": 4, "seed": seed, "film_width": 8,
+                          "film_height": 8})
+        dr.kernel_history_clear()
+        s.seed(render_seed, 256)
+        for _ in range(2):
+            dr.eval(s.next_2d(), s.next_1d(), s.next_2d())
+            s.advance()
+        return {h["hash"] for h in dr.kernel_history() if h.get("type") == dr.KernelType.JIT}
+
+    old = dr.flag(dr.JitFlag.KernelHistory)
+    dr.set_flag(dr.JitFlag.KernelHistory, True)
+    try:
+        first = kernels(0, 0)
+        assert first and kernels(7, 3) <= first and kernels(70000, 123456789) <= first
+    finally:
+        dr.set_flag(dr.JitFlag.KernelHistory, old)
+
+
 def test_rounds_past_the_sample_count_are_fresh_and_stratified(mi):
     """advance() past sample_count starts a new round with fresh hashes: each round's 1D values of a
     pixel are stratified (one per stratum of 1/4) and the rounds differ."""
@@ -143,4 +167,4 @@ def test_the_sample_bits_are_those_recorded(mi):
 
 
 #: sha256 prefixes of test_the_sample_bits_are_those_recorded's values (this version's sample values)
-RECORDED_BITS = {1: '3c04034620b66612', 4: '5b68eb57a9664b9d', 6: '8cfdf76327543fd5', 16: '35ee18d376a29460'}
+RECORDED_BITS = {1: 'd0e4aaffa5038d41', 4: '2c3cbcb4c40efea5', 6: '895ba760e18082bd', 16: '6a82bfe12b23424a'}

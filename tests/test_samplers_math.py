@@ -46,48 +46,49 @@ def test_base_sets():
 
 def test_rotation_offset_is_a_bijection_of_the_counter():
     """For a power-of-two mask the rotation's level at a pixel is a bijection of the offset counter
-    modulo the cell count (offset_index is a keyed bijection, the mask a permutation): over the 2^16
-    counters of one high half every level is hit exactly 2^16 / (M N) times, for every dimension key;
-    the jitter is the key's hash shifted down (a bijection of the key)."""
+    modulo the cell count (offset_index is a keyed bijection, the mask a permutation): over 2^16
+    consecutive counters (from two starts) every level is hit exactly 2^16 / (M N) times, for every
+    dimension key; the jitter is the key's hash shifted down (a bijection of the key)."""
     from vcsampler.samplers.vcsampler import MaskRotation, rotation_table
     ranks = np.random.default_rng(1).permutation(16).reshape(4, 4).astype(np.uint32)
     rot = MaskRotation(NumpyOps(), rotation_table(ranks), 4, 4)
     t = np.arange(1 << 16, dtype=np.uint32)
     zero = np.uint32(0)
-    for high in (0, 0x9E370000):
-        state = t | np.uint32(high)
-        okey = hashing.offset_key(state, np.full(1, 3, dtype=np.uint32))
-        assert len(np.unique(okey)) == 1  # the key does not see the counter
+    okey = hashing.offset_key(np.full(1, 3, dtype=np.uint32))
+    for start in (0, 0x9E3779B9):
+        state = t + np.uint32(start)
         for key in (np.array([7], dtype=np.uint32), np.array([0xDEADBEEF], dtype=np.uint32)):
             u = rot(key, okey, np.uint32(hashing.SALT_A), zero, zero, zero, state)
             assert np.array_equal(np.bincount((u >> 28).astype(np.int64), minlength=16), np.full(16, 4096))
             assert len(np.unique(u & np.uint32((1 << 28) - 1))) == 1  # jitter: from the key alone
     keys = np.arange(1 << 16, dtype=np.uint32)
-    u = rot(keys, okey[:1], np.uint32(hashing.SALT_A), zero, zero, zero, state[:1])
+    u = rot(keys, okey, np.uint32(hashing.SALT_A), zero, zero, zero, state[:1])
     assert np.array_equal(u & np.uint32((1 << 28) - 1), hashing.mix32(keys ^ np.uint32(hashing.SALT_A)) >> 4)
 
 
-def test_offset_index_is_a_bijection_and_distinct_seeds_get_distinct_offsets():
-    """offset_index is a bijection of the counter on 2**bits cells for any key (bits 1..18); the
-    counter is a bijection of each of (seed property, render seed, round) in a 2^16 block, so 4096
-    consecutive values of any one input put a 64^2 mask under 4096 distinct offsets -- no two seeds
-    render with the same offset (hashed offsets collided for 1 pair in 4096: seed properties 10 and 13
-    did)."""
+def test_offset_index_is_a_bijection_and_nearby_seeds_get_distinct_offsets():
+    """offset_index is a bijection of the counter modulo 2**bits for any key (bits 1..20); the counter
+    is a bijection of each of (seed property, render seed, round) modulo every 2**b, so 4096
+    consecutive values of any one input -- also across a multiple of 65536 -- put a 64^2 mask under
+    4096 distinct offsets, and 2^18 consecutive seed properties put a 512^2 mask under every offset
+    once (hashed offsets collided for 1 pair in 4096: seed properties 10 and 13 did)."""
     rng = np.random.default_rng(5)
-    for bits in range(1, 19):
-        t = np.arange(1 << min(bits, 16), dtype=np.uint32)
+    for bits in range(1, 21):
+        t = np.arange(1 << bits, dtype=np.uint32) + np.uint32(0xC0FFEE)
         for key in rng.integers(0, 2 ** 32, (3, 1), dtype=np.uint64).astype(np.uint32):
             idx = hashing.offset_index(t, key, bits)
             assert idx.max() < (1 << bits) and len(np.unique(idx)) == len(t), bits
-    s = np.arange(4096, dtype=np.uint32)
     zero, one = np.zeros(1, dtype=np.uint32), np.ones(1, dtype=np.uint32)
-    for state in (hashing.offset_state(s, zero, zero), hashing.offset_state(one, s, zero),
-                  hashing.offset_state(one, 4 * one, s)):
-        key = hashing.offset_key(state, np.zeros(1, dtype=np.uint32))
-        assert len(np.unique(hashing.offset_index(state, key, 12))) == 4096
+    key = hashing.offset_key(zero)
+    for s in (np.arange(4096, dtype=np.uint32), np.arange(65536 - 2048, 65536 + 2048, dtype=np.uint32)):
+        for state in (hashing.offset_state(s, zero, zero), hashing.offset_state(one, s, zero),
+                      hashing.offset_state(one, 4 * one, s)):
+            assert len(np.unique(hashing.offset_index(state, key, 12))) == 4096
+    big = hashing.offset_index(hashing.offset_state(np.arange(1 << 18, dtype=np.uint32), 5 * one, zero), key, 18)
+    assert np.array_equal(np.bincount(big.astype(np.int64), minlength=1 << 18), np.ones(1 << 18))
     # and offsets of the same pass differ between dimensions (their keys do)
     st = hashing.offset_state(np.full(64, 10, dtype=np.uint32), zero, zero)
-    offs = hashing.offset_index(st, hashing.offset_key(st, np.arange(64, dtype=np.uint32)), 12)
+    offs = hashing.offset_index(st, hashing.offset_key(np.arange(64, dtype=np.uint32)), 12)
     assert len(np.unique(offs)) > 60
 
 

@@ -25,10 +25,12 @@ Why every sample stays exactly uniform (unbiasedness)
 -----------------------------------------------------
 Let the offset ``o`` be uniform on the ``M^2`` positions and the jitter ``xi`` uniform on ``[0, 1)^2``,
 independent.  (The plugin's offset is :func:`~vcsampler.samplers.hashing.offset_index` of the pass's
-16-bit offset counter, a bijection of the counter for every dimension key: a counter uniform modulo
-``M^2`` -- a uniformly random ``seed`` property, or the ``M^2`` consecutive seeds of any input, see
-:func:`~vcsampler.samplers.hashing.offset_state` -- gives an exactly uniform offset; the jitter comes
-from other hash bits.)  For a fixed pixel ``p`` the value ``a(p + o)`` is then uniform on ``0 .. M^2 - 1`` because
+offset counter, a bijection of the counter modulo ``M^2`` for every dimension key: a counter uniform
+modulo ``M^2`` -- a uniformly random ``seed`` property, or ``M^2`` consecutive values of any one input,
+see :func:`~vcsampler.samplers.hashing.offset_state` -- gives an exactly uniform offset, so each value
+of the mask is drawn exactly as often.  The jitter is a hash of the dimension's key, not of the
+counter: uniform and independent of the offset as far as the hash is a random function.)  For a
+fixed pixel ``p`` the value ``a(p + o)`` is then uniform on ``0 .. M^2 - 1`` because
 ``a`` is a *permutation* (every value sits on exactly one position), so ``(u1, u2) = ((i, j) + xi) / M``
 is uniform on ``[0, 1)^2``.  Sample ``j`` of the pixel is base point ``k`` of a stratum index that is
 uniform on ``0 .. n-1`` and independent of ``u`` (a cyclic offset hashed from the dimension and

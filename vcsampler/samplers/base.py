@@ -20,7 +20,7 @@ variant) a ``mi.Sampler`` subclass whose namespace is the plugin's, with the var
 State kept in Dr.Jit arrays (so that symbolic loops carry it and a new seed or pass changes data, not
 the kernel): ``_dim`` (dimension counter), ``_key`` (hash of the ``seed`` property and the render
 seed), ``_rkey`` (``_key`` combined with the round, see below), ``_ostate`` (the pass's offset state,
-:func:`vcsampler.samplers.hashing.offset_state`: the toroidal offsets of the masks, distinct for distinct
+:func:`vcsampler.samplers.hashing.offset_state`: the toroidal offsets of the masks, distinct for nearby
 seeds and rounds), ``_jbase`` and per lane ``_s`` (the
 sample index of the lane in its pixel is ``_jbase + _s``), ``_pixkey`` (a hash of the absolute pixel
 coordinates) plus what the plugin adds in ``_seed_pixels``.  Constant tables live in ``_tables``
@@ -410,10 +410,11 @@ class ScreenSampler:
             dr.make_opaque(seed_u)
         else:
             seed_u = dr.opaque(mi.UInt32, int(seed) & hashing.U32_MASK)
-        key = hashing.combine(hashing.mix32(mi.UInt32(self._base_seed)), seed_u)
+        base_u = dr.opaque(mi.UInt32, self._base_seed)  # data, not literals: one kernel for every seed
+        key = hashing.combine(hashing.mix32(base_u), seed_u)
         dr.make_opaque(key)
         self._key = key
-        self._seed_u = seed_u
+        self._base_u, self._seed_u = base_u, seed_u
         self._s = s
         self._spp_pp = spp_pp
         self._set_pixels(lx, ly)
@@ -501,7 +502,7 @@ class ScreenSampler:
         self._jbase = dr.opaque(mi.UInt32, jbase)
         r = dr.opaque(mi.UInt32, rnd)
         self._rkey = hashing.combine(self._key, r)
-        self._ostate = hashing.offset_state(mi.UInt32(self._base_seed), self._seed_u, r)
+        self._ostate = hashing.offset_state(self._base_u, self._seed_u, r)
         self._dim = mi.UInt32(0)
         self._traced = 0
 

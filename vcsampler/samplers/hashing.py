@@ -47,7 +47,7 @@ def to_unit_float(h, float_type):
     return float_type(h >> 8) * (1.0 / 16777216.0)
 
 
-# ---- toroidal offsets of the masks: distinct for distinct seeds -----------------------------------
+# ---- toroidal offsets of the masks: distinct for nearby seeds --------------------------------------
 
 #: odd multipliers of the render seed and of the round in the offset counter (:func:`offset_state`):
 #: chosen so that no change of the three inputs by at most 8 each leaves the counter's low 10, 12, 14
@@ -57,43 +57,42 @@ OFFSET_MUL_ROUND = 0x1639
 
 
 def offset_state(base, render_seed, rnd):
-    """The offset state of a pass: ``(hash of the inputs' high halves) << 16 | t``, where the *offset
-    counter* ``t = (base + render_seed * OFFSET_MUL_SEED + rnd * OFFSET_MUL_ROUND) mod 2**16``.
+    """The *offset counter* of a pass, ``t = (base + render_seed * OFFSET_MUL_SEED + rnd *
+    OFFSET_MUL_ROUND) mod 2**32``.
 
     ``base``: the ``seed`` property, ``render_seed``: the seed of the render, ``rnd``: the round (all
-    unsigned 32-bit).  While the high halves stay fixed, ``t`` is a bijection of each input modulo
-    ``2**16`` (the multipliers are odd), so 65536 consecutive values of any one input give 65536
-    distinct counters, and :func:`offset_index` maps distinct counters to distinct offsets.  A mask of
-    ``2**b`` cells has only ``2**b`` offsets: counters equal modulo ``2**b`` (say seeds ``2**b`` apart,
-    4096 for the 64 x 64 rotation masks) share the offset in every dimension -- of more than ``2**b``
-    seeds some must share it; random offsets would give twice as many coinciding pairs.
+    unsigned 32-bit).  ``t`` is a bijection of each input modulo ``2**b`` for every ``b`` (the
+    multipliers are odd), so ``2**b`` consecutive values of any one input give counters distinct modulo
+    ``2**b``, and :func:`offset_index` maps those to distinct offsets of a mask of ``2**b`` cells.  Such
+    a mask has only ``2**b`` offsets: counters equal modulo ``2**b`` (say seeds ``2**b`` apart, 4096
+    for the 64 x 64 rotation masks) share the offset in every dimension -- of more than ``2**b`` seeds
+    some must share it; random offsets would give twice as many coinciding pairs.  A uniformly random
+    ``seed`` property makes ``t`` uniform, and every offset exactly uniform.
     """
-    t = (base + render_seed * OFFSET_MUL_SEED + rnd * OFFSET_MUL_ROUND) & 0xFFFF
-    high = combine(combine(mix32((base >> 16) + GOLDEN), render_seed >> 16), rnd >> 16)
-    return (high & 0xFFFF0000) | t
+    return base + render_seed * OFFSET_MUL_SEED + rnd * OFFSET_MUL_ROUND
 
 
-def offset_key(state, dim):
-    """The offset key of dimension ``dim`` in a pass of offset state ``state``: a hash of the state's
-    high half and the dimension only, the same for every value of the counter."""
-    return mix32((state >> 16) + (dim + 1) * GOLDEN)
+def offset_key(dim):
+    """The offset key of dimension ``dim``: a hash of the dimension alone (the counter carries the
+    seeds and the round)."""
+    return mix32((dim + 1) * GOLDEN)
 
 
 def offset_index(state, key, bits: int):
-    """The toroidal offset, a cell index in ``[0, 2**bits)``, of a mask with ``2**bits`` cells.
+    """The toroidal offset, a cell index in ``[0, 2**bits)``, of a mask with ``2**bits`` cells
+    (``bits <= 32``), for the offset counter ``state`` (:func:`offset_state`) and the key ``key``.
 
-    A bijection of the counter ``t = state mod 2**16`` for every ``key`` (``bits <= 16``): three rounds
-    of ``x *= odd; x ^= x >> s`` modulo ``2**bits``, with other bits of the key xored in before the
-    first two -- each step a bijection of ``Z / 2**bits``.  So two passes whose counters differ modulo
-    ``2**bits`` put every mask under different offsets (for ``bits > 16``, counters that differ at all),
-    and a counter uniform modulo ``2**bits`` gives an exactly uniform offset.  The key bits between the
-    rounds make the offsets of two dimensions (two keys) unrelated over the counters: the relative 2D
-    offset of two 64 x 64 masks takes no value for more than 18 of the 4096 counters over 1000 random
-    key pairs, as random offsets would (one xor before a fixed permutation left it constant on up to
-    3904 of them for some key pairs).
+    A bijection of ``state mod 2**bits`` for every ``key``: three rounds of ``x *= odd; x ^= x >> s``
+    modulo ``2**bits``, with other bits of the key xored in before the first two -- each step a
+    bijection of ``Z / 2**bits``.  So two passes whose counters differ modulo ``2**bits`` put the mask
+    under different offsets, and a counter uniform modulo ``2**bits`` gives an exactly uniform offset.
+    The key bits between the rounds make the offsets of two dimensions (two keys) unrelated over the
+    counters: the relative 2D offset of two 64 x 64 masks takes no value for more than 18 of the 4096
+    counters over 1000 random key pairs, as independent random offsets would (one xor before a fixed
+    permutation left it constant on up to 3904 of them for some key pairs).
     """
     m = (1 << bits) - 1
-    x = ((state & 0xFFFF) ^ key) & m
+    x = (state ^ key) & m
     x = (x * 0x2C1B3C6D) & m
     x = x ^ (x >> max(1, (bits + 1) // 2))
     x = (x ^ (key >> 11)) & m

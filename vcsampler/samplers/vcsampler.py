@@ -77,7 +77,7 @@ stochastic dither array, Section 3.3) and let ``n`` be the samples per pixel.  E
 read from the tiled mask under a toroidal shift ``(ox, oy)`` -- a different shift for every dimension
 and for both coordinates of a 2D dimension, so dimensions are decorrelated while each is the mask
 itself: blue noise across the screen (Georgiev and Fajardo 2016, "dithered sampling").  For
-power-of-two masks the shift is a keyed bijection of the pass's 16-bit *offset counter*
+power-of-two masks the shift is a keyed bijection of the pass's *offset counter*
 (:func:`~vcsampler.samplers.hashing.offset_state`, :func:`~vcsampler.samplers.hashing.offset_index`):
 two seeds (or rounds) less than ``MN`` apart never put the mask under the same shift, so no two such
 renders share their pixels' sets; other sides hash it from (seed, dimension, round).  The ``jitter``
@@ -320,10 +320,10 @@ class MaskRotation:
         return h & (n - 1) if n & (n - 1) == 0 else h % n
 
     def _shifts(self, key, okey, salt, state):
-        """Toroidal shift ``(ox, oy)``, uniform on the cells.  Power-of-two sides up to 65536: the cell
-        :func:`~vcsampler.samplers.hashing.offset_index` of the pass's offset counter (distinct for
-        distinct seeds, see there) and, for the jitter, a hash of the dimension key; otherwise two hashes
-        of the key."""
+        """Toroidal shift ``(ox, oy)``, uniform on the cells.  Power-of-two sides, at most ``2**24``
+        cells: the cell :func:`~vcsampler.samplers.hashing.offset_index` of the pass's offset counter
+        (distinct for seeds less than the cell count apart, see there) and, for the jitter, a hash of
+        the dimension key; otherwise two hashes of the key."""
         h1 = hashing.mix32(key ^ salt)
         if self.split_bits:
             a = self.cols.bit_length() - 1
@@ -544,7 +544,7 @@ class Values:
         inside the stratum, so the pixel's error is a smooth 1-periodic function of the mask value ``u``
         -- blue noise at any sample count."""
         ops, n = self.ops, self.n
-        key, okey, st = dimension_key(lanes.rkey, dim), hashing.offset_key(lanes.ostate, dim), lanes.ostate
+        key, okey, st = dimension_key(lanes.rkey, dim), hashing.offset_key(dim), lanes.ostate
         if self.rotation_1d is not None:
             u = self.rotation_1d(key, okey, hashing.SALT_A, lanes.rx, lanes.ry, lanes.pixkey, st)
         else:
@@ -569,7 +569,7 @@ class Values:
         finest stratum.
         """
         ops, n, base = self.ops, self.n, self.base
-        key, okey, st = dimension_key(lanes.rkey, dim), hashing.offset_key(lanes.ostate, dim), lanes.ostate
+        key, okey, st = dimension_key(lanes.rkey, dim), hashing.offset_key(dim), lanes.ostate
         rank_u = lambda salt: self.rotation(key, okey, salt, lanes.mx, lanes.my, lanes.pixkey, st)  # noqa: E731
         if self.optimized is not None:
             ux, uy = self.optimized(key, okey, dim, lanes.rx, lanes.ry, st)
