@@ -19,11 +19,9 @@ variant) a ``mi.Sampler`` subclass whose namespace is the plugin's, with the var
 
 State kept in Dr.Jit arrays (so that symbolic loops carry it and a new seed or pass changes data, not
 the kernel): ``_dim`` (dimension counter), ``_key`` (hash of the ``seed`` property and the render
-seed), ``_rkey`` (``_key`` combined with the round, see below), ``_ostate`` (the pass's offset state,
-:func:`vcsampler.samplers.hashing.offset_state`: the toroidal offsets of the masks, distinct for nearby
-seeds and rounds), ``_jbase`` and per lane ``_s`` (the
+seed), ``_rkey`` (``_key`` combined with the round, see below), ``_jbase`` and per lane ``_s`` (the
 sample index of the lane in its pixel is ``_jbase + _s``), ``_pixkey`` (a hash of the absolute pixel
-coordinates) plus what the plugin adds in ``_seed_pixels``.  Constant tables live in ``_tables``
+coordinates) plus what the plugin adds in ``_seed_pixels`` and ``_on_pass``.  Constant tables live in ``_tables``
 (a plain holder outside the traversed attributes), and so does the film the sampler is bound to, re-read
 at every ``seed()`` (a film changed after binding re-binds the sampler).
 
@@ -287,6 +285,10 @@ class ScreenSampler:
     def _extra_state(self):
         return ()
 
+    def _on_pass(self, base, render_seed, rnd):
+        """Per-pass state of the plugin from the ``seed`` property, the render seed and the round
+        (one-element arrays of the variant; opaque under a JIT); called by ``seed`` / ``advance``."""
+
     def _on_bind(self):
         """Rebuild what depends on the bound scene (:meth:`bind_film`'s ``emitter_images``)."""
 
@@ -343,12 +345,6 @@ class ScreenSampler:
     def render_key(self, render_seed: int) -> int:
         """The key of a render with seed ``render_seed`` (the same in wavefront and scalar variants)."""
         return hashing.combine_int(hashing.mix32_int(self._base_seed), int(render_seed) & hashing.U32_MASK)
-
-    def offset_state(self, render_seed: int, rnd: int):
-        """The offset state (:func:`vcsampler.samplers.hashing.offset_state`) of round ``rnd`` of a
-        render with seed ``render_seed``, as a one-element array of the variant."""
-        u = lambda v: self._ops.u32([int(v) & hashing.U32_MASK])  # noqa: E731
-        return hashing.offset_state(u(self._base_seed), u(render_seed), u(rnd))
 
     # ---- Mitsuba interface ------------------------------------------------------------------------
     def set_sample_count(self, spp):
@@ -483,7 +479,8 @@ class ScreenSampler:
             self._scalar_tile_state()
         ops, lanes = self._ops, self._scalar_lanes
         self._rkey = hashing.combine(self._key, ops.u32(np.full(lanes, rnd, dtype=np.int64)))
-        self._ostate = self.offset_state(self._scalar_group[0], rnd)
+        u = lambda v: ops.u32([int(v) & hashing.U32_MASK])  # noqa: E731
+        self._on_pass(u(self._base_seed), u(self._scalar_group[0]), u(rnd))
         self._dim = ops.u32(np.full(lanes, dim, dtype=np.int64))
         values = (self._sample_1d(),) if kind == 1 else self._sample_2d()
         next_dim = int(np.asarray(self._dim).ravel()[0])
@@ -502,7 +499,7 @@ class ScreenSampler:
         self._jbase = dr.opaque(mi.UInt32, jbase)
         r = dr.opaque(mi.UInt32, rnd)
         self._rkey = hashing.combine(self._key, r)
-        self._ostate = hashing.offset_state(self._base_u, self._seed_u, r)
+        self._on_pass(self._base_u, self._seed_u, r)
         self._dim = mi.UInt32(0)
         self._traced = 0
 
@@ -550,8 +547,7 @@ class ScreenSampler:
 
     def schedule_state(self):
         if self._jit and self._seeded:
-            self.dr.schedule(self._dim, self._rkey, self._ostate, self._jbase, self._s, self._pixkey,
-                             *self._extra_state())
+            self.dr.schedule(self._dim, self._rkey, self._jbase, self._s, self._pixkey, *self._extra_state())
 
     # ---- copies -----------------------------------------------------------------------------------
     def _copy(self):

@@ -719,7 +719,17 @@ class VCSampler(ScreenSampler):
             self._ry = (ly + (g.origin_y % m)) & (m - 1)
 
     def _extra_state(self):
-        return (self._mx, self._my) if self._derive_r else (self._mx, self._my, self._rx, self._ry)
+        r = (self._mx, self._my) if self._derive_r else (self._mx, self._my, self._rx, self._ry)
+        return (self._ostate, *r)
+
+    def _on_pass(self, base, render_seed, rnd):
+        self._ostate = hashing.offset_state(base, render_seed, rnd)  # the masks' toroidal offsets
+
+    def offset_state(self, render_seed: int, rnd: int):
+        """The offset state (:func:`vcsampler.samplers.hashing.offset_state`) of round ``rnd`` of a
+        render with seed ``render_seed``, as a one-element array of the variant."""
+        u = lambda v: self._ops.u32([int(v) & hashing.U32_MASK])  # noqa: E731
+        return hashing.offset_state(u(self._base_seed), u(render_seed), u(rnd))
 
     def _lanes(self) -> Lanes:
         m = self._rside
