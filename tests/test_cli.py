@@ -356,6 +356,27 @@ def test_an_interrupted_render_is_not_a_result(mi, tmp_path, capsys, monkeypatch
     assert not out.exists() and not list(tmp_path.glob(".o.exr*"))
 
 
+def test_sigterm_is_cleaned_up_as_ctrl_c_is(mi, tmp_path, capsys, monkeypatch):
+    """``kill`` (SIGTERM) during a render: the command line's handler raises interrupt.Terminated, the
+    render's output is not written, the exit code is 143 with one line; the handler is the caller's
+    again afterwards."""
+    import os
+    import signal
+
+    from vcsampler import interrupt
+    ok, out = _scene(tmp_path), tmp_path / "o.exr"
+
+    def killed(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)
+        raise AssertionError("SIGTERM did not stop the render")
+    monkeypatch.setattr(interrupt, "render", killed)
+    before = signal.getsignal(signal.SIGTERM)
+    assert main(["render", str(ok), "-o", str(out)]) == 143
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "vcsampler render: terminated"
+    assert not out.exists() and not list(tmp_path.glob(".o.exr*"))
+    assert signal.getsignal(signal.SIGTERM) is before
+
+
 def test_render_takes_scene_parameters(mi, tmp_path, capsys):
     """-D KEY=VALUE sets a $KEY of the scene file, with and without --sampler; an unused one is refused."""
     p = tmp_path / "param.xml"

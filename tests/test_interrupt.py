@@ -67,3 +67,77 @@ def test_ctrl_c_stops_a_pool_quietly(tmp_path, when):
     time.sleep(0.5)
     assert not list(tmp_path.glob("end*")), sorted(p.name for p in tmp_path.iterdir())
     assert len(list(tmp_path.glob("start*"))) <= 2
+
+
+ORPHAN_SCRIPT = '''
+import os, signal, sys, time
+from pathlib import Path
+from vcsampler.interrupt import Pool, terminating
+
+
+def task(i, d):
+    Path(d, f"start{i}-{os.getpid()}").touch()
+    try:
+        time.sleep(30)
+    except KeyboardInterrupt:
+        Path(d, f"cleaned{i}").touch()
+        raise
+    Path(d, f"end{i}").touch()
+
+
+if __name__ == "__main__":
+    d = sys.argv[1]
+    try:
+        with terminating(), Pool(2) as pool:
+            futs = [pool.submit(task, i, d) for i in range(6)]
+            for f in futs:
+                f.result()
+    except KeyboardInterrupt as exc:
+        print(type(exc).__name__, file=sys.stderr)
+        sys.exit(143)
+'''
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("how", ["SIGTERM", "SIGKILL"])
+def test_workers_do_not_outlive_a_killed_parent(tmp_path, how):
+    """``kill`` sent to the parent alone, not its process group: with SIGTERM the parent cleans up as
+    after Ctrl-C (vcsampler.interrupt.terminating) and stops its workers; with SIGKILL it cannot, and the
+    workers notice their parent has gone, stop their tasks as a Ctrl-C would (the task's clean-up runs)
+    and exit within ORPHAN_GRACE_S. No task runs to its end either way."""
+    from vcsampler.interrupt import ORPHAN_GRACE_S
+    script = tmp_path / "orphan.py"
+    script.write_text(ORPHAN_SCRIPT)
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    proc = subprocess.Popen([sys.executable, str(script), str(tmp_path)], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, env=env)
+    pids = []
+    try:
+        t0 = time.monotonic()
+        while len(pids) < 2:
+            assert time.monotonic() - t0 < 60, "the workers did not start"
+            pids = [int(p.name.split("-")[1]) for p in tmp_path.glob("start*")]
+            time.sleep(0.05)
+        os.kill(proc.pid, getattr(signal, how))
+        err = proc.communicate(timeout=30)[1]
+        t0 = time.monotonic()
+        while any(_alive(p) for p in pids) and time.monotonic() - t0 < ORPHAN_GRACE_S + 10:
+            time.sleep(0.1)
+        assert not any(_alive(p) for p in pids), f"workers {pids} outlived their parent ({how})"
+    finally:
+        for p in pids:
+            if _alive(p):
+                os.kill(p, signal.SIGKILL)
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    if how == "SIGTERM":
+        assert proc.returncode == 143 and err.strip() == "Terminated", err
+    assert len(list(tmp_path.glob("cleaned*"))) == 2, sorted(p.name for p in tmp_path.iterdir())
+    assert not list(tmp_path.glob("end*"))

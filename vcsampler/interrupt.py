@@ -12,15 +12,47 @@ SIGINT ignored (:func:`ignoring`), so one that is starting up or waiting for wor
 traceback; :class:`Pool` runs each task with Python's handler back in place, so a task stops as any
 interrupted code does (its files removed by their writers), and a task picked up after the pool was
 told to stop raises at once instead of running to its end.
+
+SIGTERM (``kill``, a job scheduler's time limit) is handled like Ctrl-C where :func:`terminating` is in
+force -- the command line's ``main`` -- by raising :class:`Terminated`, a ``KeyboardInterrupt``, so the
+same clean-up runs.  A pool's workers also watch their parent: when it is gone (killed with SIGKILL,
+say) a worker stops its running task as a Ctrl-C would and exits within :data:`ORPHAN_GRACE_S`
+seconds, instead of rendering on for nobody.
 """
 from __future__ import annotations
 
 import contextlib
+import multiprocessing
 import os
 import signal
 import threading
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from multiprocessing.connection import wait
+
+ORPHAN_GRACE_S = 5.0
+"""Seconds an orphaned worker gives its interrupted task to clean up before it exits."""
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised by :func:`terminating`'s SIGTERM handler: a ``KeyboardInterrupt``, so everything that
+    cleans up after a Ctrl-C cleans up after ``kill`` too."""
+
+
+@contextlib.contextmanager
+def terminating():
+    """SIGTERM raises :class:`Terminated` inside the block (from the main thread; elsewhere a no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise Terminated("terminated (SIGTERM)")
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
 
 
 def render(scene, integrator=None, **kwargs):
@@ -43,13 +75,18 @@ def render(scene, integrator=None, **kwargs):
 def interrupted(exc) -> bool:
     """Whether ``exc`` is a KeyboardInterrupt or has one among its causes (an import that Ctrl-C stopped
     fails with an ImportError, a render with Dr.Jit's RuntimeError)."""
+    return cause(exc) is not None
+
+
+def cause(exc) -> KeyboardInterrupt | None:
+    """The KeyboardInterrupt (or :class:`Terminated`) that ``exc`` is or has among its causes, or None."""
     seen = set()
     while exc is not None and id(exc) not in seen:
         if isinstance(exc, KeyboardInterrupt):
-            return True
+            return exc
         seen.add(id(exc))
         exc = exc.__cause__ or exc.__context__
-    return False
+    return None
 
 
 
@@ -120,8 +157,26 @@ _STOP = None  # in a worker of a Pool: the pool's stop event
 def _start_worker(stop, initializer, initargs):
     global _STOP
     _STOP = stop
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+        threading.Thread(target=_exit_when_orphaned, args=(parent.sentinel,), daemon=True,
+                         name="vcsampler-parent-watch").start()
     if initializer is not None:
         initializer(*initargs)
+
+
+def _exit_when_orphaned(sentinel) -> None:
+    """In a Pool's worker: wait until the parent process has gone, then stop the running task as a
+    Ctrl-C would (SIGINT to this process: a task's writers remove their files; an idle worker ignores
+    it) and exit after at most :data:`ORPHAN_GRACE_S` seconds."""
+    wait([sentinel])
+    try:
+        if _STOP is not None:
+            _STOP.set()
+        os.kill(os.getpid(), signal.SIGINT)
+    finally:
+        threading.Event().wait(ORPHAN_GRACE_S)
+        os._exit(1)
 
 
 def _call(fn, *args, **kwargs):

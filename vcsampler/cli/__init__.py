@@ -131,26 +131,27 @@ def _unknown(verb_parser: argparse.ArgumentParser, extra: list[str]) -> str:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if a in COMMANDS), None)
-    try:
-        parser, verbs = build_parser()  # imports the verbs' modules: Ctrl-C may land here too
-        args, extra = parser.parse_known_args(argv)
-        args.argv = argv  # the command line as given (vcsampler paper records it)
-        if extra:  # argparse would print the top-level usage: print the verb's
-            verbs[args.command].error(_unknown(verbs[args.command], extra))
-        command = args.command
-        return int(args._run(args) or 0)
-    except (ValueError, OSError) as exc:  # bad input, a missing or unwritable file: one line, no traceback
-        if interrupt.interrupted(exc):
-            return _interrupted(command)
-        message = " ".join(str(exc).split()) if isinstance(exc, ValueError) else _os_error(exc)
-        print(f"vcsampler {command}: error: {message}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:  # Ctrl-C, also inside a render (vcsampler.interrupt): nothing half-done kept
-        return _interrupted(command)
-    except Exception as exc:  # an import or a render that Ctrl-C stopped comes wrapped
-        if interrupt.interrupted(exc):
-            return _interrupted(command)
-        raise
+    with interrupt.terminating():  # SIGTERM cleans up as Ctrl-C does
+        try:
+            parser, verbs = build_parser()  # imports the verbs' modules: Ctrl-C may land here too
+            args, extra = parser.parse_known_args(argv)
+            args.argv = argv  # the command line as given (vcsampler paper records it)
+            if extra:  # argparse would print the top-level usage: print the verb's
+                verbs[args.command].error(_unknown(verbs[args.command], extra))
+            command = args.command
+            return int(args._run(args) or 0)
+        except (ValueError, OSError) as exc:  # bad input, a missing or unwritable file: one line, no traceback
+            if interrupt.interrupted(exc):
+                return _interrupted(command, interrupt.cause(exc))
+            message = " ".join(str(exc).split()) if isinstance(exc, ValueError) else _os_error(exc)
+            print(f"vcsampler {command}: error: {message}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt as exc:  # Ctrl-C, also inside a render (vcsampler.interrupt): nothing half-done kept
+            return _interrupted(command, exc)
+        except Exception as exc:  # an import or a render that Ctrl-C stopped comes wrapped
+            if interrupt.interrupted(exc):
+                return _interrupted(command, interrupt.cause(exc))
+            raise
 
 
 def option_message(message: str, options: dict) -> str:
@@ -162,9 +163,11 @@ def option_message(message: str, options: dict) -> str:
     return message
 
 
-def _interrupted(command) -> int:
-    print(f"vcsampler{f' {command}' if command else ''}: interrupted", file=sys.stderr)
-    return 130
+def _interrupted(command, exc=None) -> int:
+    """One line and the shell's code for the signal: 130 for Ctrl-C (SIGINT), 143 for SIGTERM."""
+    term = isinstance(exc, interrupt.Terminated)
+    print(f"vcsampler{f' {command}' if command else ''}: {'terminated' if term else 'interrupted'}", file=sys.stderr)
+    return 143 if term else 130
 
 
 def _os_error(exc: OSError) -> str:
