@@ -141,3 +141,34 @@ def test_workers_do_not_outlive_a_killed_parent(tmp_path, how):
         assert proc.returncode == 143 and err.strip() == "Terminated", err
     assert len(list(tmp_path.glob("cleaned*"))) == 2, sorted(p.name for p in tmp_path.iterdir())
     assert not list(tmp_path.glob("end*"))
+
+
+def test_a_ctrl_c_while_deferring_is_raised_afterwards_and_children_start_blocked(tmp_path):
+    """The window in which a Pool spawns its workers: a SIGINT that arrives there is not lost but raised
+    as KeyboardInterrupt when the block ends; a process started inside begins with SIGINT blocked (its
+    SigBlk mask), so a Ctrl-C cannot interrupt its start-up."""
+    import threading
+
+    from vcsampler.interrupt import deferring
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals are the main thread's")
+    before = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        reached = False
+        with pytest.raises(KeyboardInterrupt):
+            with deferring():
+                child = subprocess.run([sys.executable, "-c", "print(open('/proc/self/status').read())"],
+                                       capture_output=True, text=True, check=True).stdout
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.2)
+                reached = True
+        assert reached
+        blocked = int(next(ln for ln in child.splitlines() if ln.startswith("SigBlk:")).split()[1], 16)
+        assert blocked & (1 << (signal.SIGINT - 1)), child
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+        with deferring():  # no signal: nothing raised
+            pass
+    finally:
+        signal.signal(signal.SIGINT, before)

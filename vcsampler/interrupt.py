@@ -8,7 +8,7 @@ like that must not be measured, cached or written as a result: :func:`render` ra
 ``KeyboardInterrupt`` instead, which the command line turns into a non-zero exit.
 
 A terminal's Ctrl-C reaches every process of its group, a pool's workers too.  Workers are started with
-SIGINT ignored (:func:`ignoring`), so one that is starting up or waiting for work does not print a
+SIGINT blocked, then ignored (:func:`deferring`), so one that is starting up or waiting for work does not print a
 traceback; :class:`Pool` runs each task with Python's handler back in place, so a task stops as any
 interrupted code does (its files removed by their writers), and a task picked up after the pool was
 told to stop raises at once instead of running to its end.
@@ -91,24 +91,34 @@ def cause(exc) -> KeyboardInterrupt | None:
 
 
 @contextlib.contextmanager
-def ignoring():
-    """SIGINT ignored inside the block (from the main thread; elsewhere a no-op): processes started
-    there inherit the ignored signal."""
+def deferring():
+    """SIGINT held back inside the block (from the main thread; elsewhere a no-op).
+
+    Processes started inside begin with SIGINT *blocked* -- a signal mask survives fork and exec --,
+    which a :class:`Pool`'s worker turns into "ignored" before it unblocks it, so a Ctrl-C while it
+    starts up (imports) is dropped there.  This process does not lose a Ctrl-C that arrives meanwhile:
+    a handler notes it, and when the block ends the signal is raised again under the handler that was
+    in place before (Python's: ``KeyboardInterrupt`` right after the block)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    caught = []
+    old = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # a pending one reaches the note-taker
         signal.signal(signal.SIGINT, old)
+        if caught:
+            signal.raise_signal(signal.SIGINT)
 
 
 class Pool(ProcessPoolExecutor):
     """A ``ProcessPoolExecutor`` of spawned workers that a Ctrl-C stops quietly.
 
-    The workers are started with SIGINT ignored (the submits that spawn them run under
-    :func:`ignoring`), so a worker that is importing or waiting for work prints no traceback; each task
+    The workers are started with SIGINT blocked and then ignored (the submits that spawn them run
+    under :func:`deferring`), so a worker that is importing or waiting for work prints no traceback; each task
     runs with Python's handler back in place, so a running task stops as any interrupted code does
     (its files removed by their writers); and once the pool is shut down with ``cancel_futures`` or left
     by an exception, a task a worker has already taken from the queue raises KeyboardInterrupt at once
@@ -130,7 +140,7 @@ class Pool(ProcessPoolExecutor):
                          initargs=(self._stop, initializer, tuple(initargs)))
 
     def submit(self, fn, /, *args, **kwargs):
-        with ignoring():  # the first submits spawn the workers
+        with deferring():  # the first submits spawn the workers
             return super().submit(_call, fn, *args, **kwargs)
 
     def shutdown(self, wait=True, *, cancel_futures=False):
@@ -156,6 +166,8 @@ _STOP = None  # in a worker of a Pool: the pool's stop event
 
 def _start_worker(stop, initializer, initargs):
     global _STOP
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # started with SIGINT blocked (deferring): a Ctrl-C
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # meanwhile is dropped here
     _STOP = stop
     parent = multiprocessing.parent_process()
     if parent is not None:
