@@ -13,6 +13,12 @@ versions are told apart by the ``code`` column, so run each version into a folde
     # (check out the other version)
     vcsampler eval -o out/B ...same options...
     python eval/compare_runs.py out/A out/B [--metric mse_blur1] [--samplers vcsampler]
+
+``--entries X,Y`` compares entry ``Y`` of run B with entry ``X`` of run A instead, cell by (scene,
+count); with one folder, two entries of the same run -- ``python eval/compare_runs.py out/A --entries
+vcsampler,multijitter`` prints ``multijitter`` / ``vcsampler``.  The interval treats the two entries'
+renders as independent: right for two samplers (their seeds give independent constructions),
+conservative for two option sets of one sampler that share its random offsets (positively correlated).
 """
 from __future__ import annotations
 
@@ -40,6 +46,11 @@ def read_runs(folder: Path, metric: str) -> dict:
     return cells
 
 
+def entry_cells(cells: dict, entry: str, label: str) -> dict:
+    """The cells of sampler ``entry`` re-keyed ``(scene, label, spp)``: two entries made comparable."""
+    return {(scene, label, spp): v for (scene, name, spp), v in cells.items() if name == entry}
+
+
 def compare(a: dict, b: dict, samplers=None) -> tuple[list, dict]:
     """Per-cell ``(key, ratio, low, high)`` of B over A, and per sampler ``(geomean, low, high, cells)``."""
     from vcsampler.harness.metrics import ratio_ci
@@ -63,16 +74,29 @@ def compare(a: dict, b: dict, samplers=None) -> tuple[list, dict]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("run_a", type=Path, help="output folder of the first run (the baseline)")
-    ap.add_argument("run_b", type=Path, help="output folder of the second run")
+    ap.add_argument("run_b", type=Path, nargs="?", help="output folder of the second run (default: run_a)")
     ap.add_argument("--metric", default="mse_blur1", help="a column of measurements.csv (default: mse_blur1)")
     ap.add_argument("--samplers", default="", help="comma-separated sampler entries to compare (default: all)")
+    ap.add_argument("--entries", default="", metavar="X,Y",
+                    help="compare entry Y of run B with entry X of run A (one folder: two entries of one run)")
     args = ap.parse_args(argv)
     samplers = {s for s in args.samplers.split(",") if s}
-    rows, summary = compare(read_runs(args.run_a, args.metric), read_runs(args.run_b, args.metric), samplers)
+    a = read_runs(args.run_a, args.metric)
+    b = read_runs(args.run_b, args.metric) if args.run_b is not None else a
+    if args.entries:
+        pair = args.entries.split(",")
+        if len(pair) != 2 or not all(pair):
+            raise SystemExit(f"compare_runs: --entries must be two sampler entries X,Y, got {args.entries!r}")
+        label = f"{pair[1]} / {pair[0]}"
+        a, b, samplers = entry_cells(a, pair[0], label), entry_cells(b, pair[1], label), set()
+    elif args.run_b is None:
+        raise SystemExit("compare_runs: give two output folders, or one with --entries X,Y")
+    rows, summary = compare(a, b, samplers)
     if not rows:
         print("compare_runs: no (scene, sampler, spp) cell is in both runs", file=sys.stderr)
         return 1
-    print(f"{args.metric}: run B / run A, mean over seeds, 95 % interval")
+    what = f"{label} ({args.run_b or args.run_a} / {args.run_a})" if args.entries else "run B / run A"
+    print(f"{args.metric}: {what}, mean over seeds, 95 % interval")
     print(f"{'scene':18s} {'sampler':28s} {'spp':>4s}  {'B/A':>6s}  interval")
     for (scene, name, spp), r, lo, hi in rows:
         print(f"{scene:18s} {name:28s} {spp:4d}  {r:6.3f}  [{lo:.3f}, {hi:.3f}]")

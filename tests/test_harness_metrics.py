@@ -181,3 +181,25 @@ def test_compare_runs_script(eval_script, tmp_path, capsys):
         mod.read_runs(tmp_path / "nope", "mse")
     with pytest.raises(SystemExit, match="--metric 'lowfreq'"):
         mod.read_runs(tmp_path / "a", "lowfreq")
+
+
+def test_compare_runs_two_entries_of_one_run(eval_script, tmp_path, capsys):
+    """--entries X,Y: entry Y over entry X per (scene, count), in one run or across two; a malformed
+    pair or a single folder without it is one line."""
+    mod = eval_script("compare_runs")
+    rng = np.random.default_rng(5)
+    lines = [f"s{k},{name},{spp},{seed},{scale * v},{scale * v}"
+             for name, scale in (("x", 1.0), ("y", 3.0)) for k in range(2) for spp in (4, 16)
+             for seed, v in enumerate(rng.uniform(0.8, 1.2, 12))]
+    (tmp_path / "a").mkdir()
+    (tmp_path / "a" / "measurements.csv").write_text("scene,sampler,spp,seed,mse,mse_blur1\n" + "\n".join(lines) + "\n")
+    assert mod.main([str(tmp_path / "a"), "--entries", "x,y", "--metric", "mse"]) == 0
+    out = capsys.readouterr().out
+    assert "y / x" in out and sum(ln.startswith(("s0 ", "s1 ")) for ln in out.splitlines()) == 4
+    g = float(out.split("y / x")[-1].split()[0])
+    assert 2.7 < g < 3.3
+    for bad in (["--entries", "x"], ["--entries", "x,"]):
+        with pytest.raises(SystemExit, match="two sampler entries"):
+            mod.main([str(tmp_path / "a"), *bad])
+    with pytest.raises(SystemExit, match="one with --entries"):
+        mod.main([str(tmp_path / "a")])
