@@ -172,3 +172,51 @@ def test_a_ctrl_c_while_deferring_is_raised_afterwards_and_children_start_blocke
             pass
     finally:
         signal.signal(signal.SIGINT, before)
+
+
+KERNEL_SCRIPT = '''
+import signal, sys, time
+from pathlib import Path
+from vcsampler.points.bestcandidate import best_candidate
+
+if __name__ == "__main__":
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    best_candidate(64, seed=1)  # compiled (or loaded from numba's cache) before the clock starts
+    Path(sys.argv[1], "started").touch()
+    try:
+        best_candidate(60000, seed=1)  # about half a minute
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        sys.exit(130)
+    print("finished", file=sys.stderr)
+'''
+
+
+def test_ctrl_c_does_not_wait_for_a_long_kernel(tmp_path):
+    """The best-candidate kernel (numba, tens of seconds for large sets) runs in a helper thread
+    (interrupt.run_in_thread, the kernel releasing the GIL): a Ctrl-C stops the call within a second
+    instead of after the kernel."""
+    script = tmp_path / "kernel.py"
+    script.write_text(KERNEL_SCRIPT)
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    proc = subprocess.Popen([sys.executable, str(script), str(tmp_path)], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, env=env)
+    try:
+        _wait_for(tmp_path / "started", 120)
+        time.sleep(0.5)
+        os.kill(proc.pid, signal.SIGINT)
+        t0 = time.monotonic()
+        err = proc.communicate(timeout=60)[1]
+        took = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130 and err.strip().endswith("interrupted"), err
+    assert took < 2.0, took
+
+
+def test_run_in_thread_returns_and_raises_as_a_call_would():
+    from vcsampler.interrupt import run_in_thread
+    assert run_in_thread(divmod, 7, 2) == (3, 1)
+    with pytest.raises(ZeroDivisionError):
+        run_in_thread(divmod, 1, 0)

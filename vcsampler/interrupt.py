@@ -90,6 +90,32 @@ def cause(exc) -> KeyboardInterrupt | None:
 
 
 
+def run_in_thread(fn, *args):
+    """``fn(*args)`` in a helper thread, waited for in steps, so that a Ctrl-C (or SIGTERM under
+    :func:`terminating`) raises in the calling thread at once instead of after ``fn`` returns.
+
+    For long compiled kernels that release the GIL (numba ``nogil=True``): a kernel that holds it would
+    keep the handler from running anyway.  On an interrupt the helper thread (a daemon) runs on to its
+    end and its result is dropped; the caller must not use what it writes into.  Off the main thread,
+    where no signal arrives, ``fn`` is simply called."""
+    if threading.current_thread() is not threading.main_thread():
+        return fn(*args)
+    box = {}
+
+    def target():
+        try:
+            box["value"] = fn(*args)
+        except BaseException as exc:  # re-raised in the caller
+            box["error"] = exc
+    worker = threading.Thread(target=target, name="vcsampler-kernel", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.05)
+    if "error" in box:
+        raise box["error"]
+    return box.get("value")
+
+
 @contextlib.contextmanager
 def deferring():
     """SIGINT held back inside the block (from the main thread; elsewhere a no-op).

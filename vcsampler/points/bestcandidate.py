@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..interrupt import run_in_thread
 from ..io import cache_dir, write_npy
 from ..validation import check_int, check_number, check_seed
 
@@ -78,7 +79,8 @@ def best_candidate(n: int, seed: int = 0, candidates: float = DEFAULT_CANDIDATES
     stats = np.zeros(4, dtype=np.int64)
     if n:
         from .bestcandidate_kernel import best_candidate_kernel  # numba: imported on first use
-        best_candidate_kernel(n, _seed32(seed), mult, cmin, 4.0, 0.005, 1024, out, stats)
+        # in a helper thread (the kernel releases the GIL): a Ctrl-C stops the call at once
+        run_in_thread(best_candidate_kernel, n, _seed32(seed), mult, cmin, 4.0, 0.005, 1024, out, stats)
     if return_stats:
         keys = ("leaves_visited", "bounds_tightened", "candidates_evaluated", "leaves_dirtied")
         return out, dict(zip(keys, (int(v) for v in stats)))

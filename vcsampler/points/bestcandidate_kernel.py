@@ -222,7 +222,7 @@ def _leaf_max(x0, y0, h, eps, px, py, k, g, head, nxt, sk, sx, sy, ss, sxf, syf)
     return lb
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def best_candidate_kernel(n, seed, mult, const, leaves_per_point, eps_rel, direct_max, out, stats):
     """Fill ``out`` (n, 2) with progressive best-candidate points; candidates for the new point when
     ``k`` points are placed: ``max(const, ceil(mult * k))``.  While that is at most ``direct_max``
