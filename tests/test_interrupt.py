@@ -42,16 +42,22 @@ def _wait_for(path: Path, timeout: float) -> None:
         time.sleep(0.02)
 
 
+def _spawn(tmp_path: Path, name: str, text: str) -> subprocess.Popen:
+    """Run the script ``text`` (written to ``tmp_path / name``) with ``tmp_path`` as its argument, in a
+    session of its own (its process group gets the signals), stderr captured."""
+    script = tmp_path / name
+    script.write_text(text)
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    return subprocess.Popen([sys.executable, str(script), str(tmp_path)], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, env=env)
+
+
 @pytest.mark.parametrize("when", ["starting", "running"])
 def test_ctrl_c_stops_a_pool_quietly(tmp_path, when):
     """A Ctrl-C reaches the whole process group: while the workers start up (importing) or while they
     run tasks, the pool ends within a few seconds (twelve tasks of 4 s were queued), no process prints
     a traceback, the running tasks stop where they are and no queued task starts afterwards."""
-    script = tmp_path / "pool.py"
-    script.write_text(SCRIPT)
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
-    proc = subprocess.Popen([sys.executable, str(script), str(tmp_path)], stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, env=env)
+    proc = _spawn(tmp_path, "pool.py", SCRIPT)
     try:
         _wait_for(tmp_path / ("submitted" if when == "starting" else "start0"), 60)
         os.killpg(proc.pid, signal.SIGINT)
@@ -113,11 +119,7 @@ def test_workers_do_not_outlive_a_killed_parent(tmp_path, how):
     workers notice their parent has gone, stop their tasks as a Ctrl-C would (the task's clean-up runs)
     and exit within ORPHAN_GRACE_S. No task runs to its end either way."""
     from vcsampler.interrupt import ORPHAN_GRACE_S
-    script = tmp_path / "orphan.py"
-    script.write_text(ORPHAN_SCRIPT)
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
-    proc = subprocess.Popen([sys.executable, str(script), str(tmp_path)], stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, env=env)
+    proc = _spawn(tmp_path, "orphan.py", ORPHAN_SCRIPT)
     pids = []
     try:
         t0 = time.monotonic()
@@ -196,11 +198,7 @@ def test_ctrl_c_does_not_wait_for_a_long_kernel(tmp_path):
     """The best-candidate kernel (numba, tens of seconds for large sets) runs in a helper thread
     (interrupt.run_in_thread, the kernel releasing the GIL): a Ctrl-C stops the call within a second
     instead of after the kernel."""
-    script = tmp_path / "kernel.py"
-    script.write_text(KERNEL_SCRIPT)
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
-    proc = subprocess.Popen([sys.executable, str(script), str(tmp_path)], stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, env=env)
+    proc = _spawn(tmp_path, "kernel.py", KERNEL_SCRIPT)
     try:
         _wait_for(tmp_path / "started", 120)
         time.sleep(0.5)
