@@ -122,7 +122,13 @@ CORE = ("vcsampler.io", "vcsampler.validation", "vcsampler.masks", "vcsampler.po
 
 def test_the_math_core_never_imports_the_mitsuba_glue():
     """... nor Mitsuba, but for ``mi.Bitmap`` in the two functions of :mod:`vcsampler.io` that read and
-    write the image formats OpenEXR cannot (Radiance HDR, PFM)."""
+    write the image formats OpenEXR cannot (Radiance HDR, PFM).  The core may use
+    :mod:`vcsampler.interrupt` (signals, helper threads), which imports nothing of the package and
+    Mitsuba only inside ``interrupt.render``."""
+    tree = ast.parse(MODULES["vcsampler.interrupt"].read_text())
+    top = {a.name.split(".")[0] for node in tree.body if isinstance(node, ast.Import) for a in node.names}
+    top |= {node.module.split(".")[0] for node in tree.body if isinstance(node, ast.ImportFrom) and node.module}
+    assert not top & {"mitsuba", "drjit", "vcsampler"} and not GRAPH["vcsampler.interrupt"], top
     core = {m for m in MODULES if m.startswith(CORE)}
     for m in sorted(core):
         reach, todo = set(), [m]
@@ -132,7 +138,7 @@ def test_the_math_core_never_imports_the_mitsuba_glue():
                     reach.add(n)
                     todo.append(n)
         outside = sorted(n for n in reach if n not in core and n not in ("vcsampler", "vcsampler.variants")
-                         and n not in {"vcsampler.envlight", "vcsampler.check"})
+                         and n not in {"vcsampler.envlight", "vcsampler.check", "vcsampler.interrupt"})
         assert not outside, f"{m} reaches {outside}"
         tree = ast.parse(MODULES[m].read_text())
         if m == "vcsampler.io":  # mi.Bitmap reads and writes .hdr / .pfm: imported in those functions only
