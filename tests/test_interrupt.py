@@ -218,3 +218,37 @@ def test_run_in_thread_returns_and_raises_as_a_call_would():
     assert run_in_thread(divmod, 7, 2) == (3, 1)
     with pytest.raises(ZeroDivisionError):
         run_in_thread(divmod, 1, 0)
+
+
+def test_a_second_ctrl_c_cannot_interrupt_the_stop_event(monkeypatch):
+    """A worker whose task Ctrl-C stopped sets the pool's stop event, whose lock every worker and the
+    parent share; the pool's own SIGINT can arrive right then.  It must not raise inside the event (a
+    lock left held hangs the pool): the worker ignores SIGINT from the moment its task has stopped."""
+    import threading
+
+    from vcsampler import interrupt
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals are the main thread's")
+
+    class Event:  # a stop event that gets a second SIGINT while it sets itself
+        done = False
+
+        def is_set(self):
+            return False
+
+        def set(self):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)  # the handler would run here
+            self.done = True
+
+    def task():
+        raise KeyboardInterrupt("the first Ctrl-C")
+    event = Event()
+    monkeypatch.setattr(interrupt, "_STOP", event)
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        with pytest.raises(KeyboardInterrupt, match="the first Ctrl-C"):
+            interrupt._call(task)
+    finally:
+        signal.signal(signal.SIGINT, before)
+    assert event.done

@@ -140,6 +140,20 @@ def deferring():
             signal.raise_signal(signal.SIGINT)
 
 
+@contextlib.contextmanager
+def _sigint_ignored():
+    """SIGINT ignored inside the block (main thread only): for a few statements that must not be
+    interrupted, where a Ctrl-C is already being handled."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 class Pool(ProcessPoolExecutor):
     """A ``ProcessPoolExecutor`` of spawned workers that a Ctrl-C stops quietly.
 
@@ -171,7 +185,8 @@ class Pool(ProcessPoolExecutor):
 
     def shutdown(self, wait=True, *, cancel_futures=False):
         if cancel_futures:
-            self._stop.set()
+            with _sigint_ignored():  # a second Ctrl-C must not raise inside the stop event's shared lock
+                self._stop.set()
             # a worker that began a task after the Ctrl-C had passed it by (it was idle, ignoring SIGINT,
             # and took a queued task before the stop event was set) gets its own SIGINT: running tasks stop,
             # idle workers ignore it
@@ -228,11 +243,11 @@ def _call(fn, *args, **kwargs):
     try:
         signal.signal(signal.SIGINT, signal.default_int_handler)
         return fn(*args, **kwargs)
-    except KeyboardInterrupt:
-        if _STOP is not None:
-            _STOP.set()
-        raise
-    except BaseException as exc:  # an interrupt that the task's code wrapped (Dr.Jit's RuntimeError)
+    except BaseException as exc:  # KeyboardInterrupt, or one the task's code wrapped (Dr.Jit's RuntimeError)
+        # SIGINT ignored before the stop event is touched: a second one (the pool's own, right after the
+        # terminal's) raising inside the event's lock would leave that lock, which every worker and the
+        # parent share, held for good -- and the whole pool hung on it
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if _STOP is not None and interrupted(exc):
             _STOP.set()
         raise
