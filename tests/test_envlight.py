@@ -240,10 +240,10 @@ def test_cli_option_errors_name_the_option(tmp_path, capsys):
     from vcsampler.cli import main
     out = tmp_path / "l.xml"
     for args, line in ((["--mask-size", "1"], "--mask-size: each side must be an integer in [2, 4096], got 1"),
-                       (["--clamp", "0"], "--clamp must be a number > 0, got 0.0"),
+                       (["--clamp", "0"], "--clamp must be a finite number > 0, got 0.0"),
                        (["--count", "0"], "--count must be an integer >= 1, got 0"),
-                       (["--blur", "nan"], "--blur must be a number >= 0, got nan"),
-                       (["--mask-sigma", "-1"], "--mask-sigma must be a number > 0"),
+                       (["--blur", "nan"], "--blur must be a finite number >= 0, got nan"),
+                       (["--mask-sigma", "-1"], "--mask-sigma must be a finite number > 0"),
                        (["--seed", "-1"], "--seed must be an integer >= 0"),
                        (["--method", "median_cut", "--footprint"], "--method median_cut does not use it")):
         assert main(["envlights", "sky", "-o", str(out), *args]) == 2, args

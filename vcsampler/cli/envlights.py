@@ -43,31 +43,26 @@ def run(args) -> int:
     from ..envlight import draw_lights, env_lights, envmap
     from ..io import check_output, write_png, write_text
     from ..masks import cached_mask
+    from ..validation import check_int, check_number, check_seed
 
     # every option and output path is checked before anything is computed or written
     out = check_output(args.output, "-o/--output", (".xml", ".json"))
     png = None if (args.png or "").lower() == "none" else Path(args.png) if args.png else out.with_suffix(".png")
     if png is not None:
         check_output(png, "--png", (".png",))
-    if args.png_width < 16:
-        raise ValueError(f"--png-width must be >= 16, got {args.png_width}")
+    check_int(args.png_width, "--png-width", 16)
     if args.mask_size is not None and len(args.mask_size) not in (1, 2):
         raise ValueError(f"--mask-size takes one or two integers, got {len(args.mask_size)}")
     if args.mask_size is not None and any(not 2 <= m <= 4096 for m in args.mask_size):
         sides = " ".join(map(str, args.mask_size))
         raise ValueError(f"--mask-size: each side must be an integer in [2, 4096], got {sides}")
-
-    def finite(v):
-        return v == v and abs(v) != float("inf")
-    checks = (("--count", args.count, args.count >= 1, "an integer >= 1"),
-              ("--seed", args.seed, args.seed >= 0, "an integer >= 0"),
-              ("--blur", args.blur, finite(args.blur) and args.blur >= 0, "a number >= 0"),
-              ("--clamp", args.clamp, args.clamp is None or (finite(args.clamp) and args.clamp > 0), "a number > 0"),
-              ("--mask-sigma", args.mask_sigma, finite(args.mask_sigma) and args.mask_sigma > 0, "a number > 0"),
-              ("--mask-seed", args.mask_seed, args.mask_seed >= 0, "an integer >= 0"))
-    for flag, value, ok, allowed in checks:
-        if not ok:
-            raise ValueError(f"{flag} must be {allowed}, got {value}")
+    check_int(args.count, "--count", 1)
+    check_seed(args.seed, "--seed")
+    check_number(args.blur, "--blur", 0)
+    if args.clamp is not None:
+        check_number(args.clamp, "--clamp", 0, open_low=True)
+    check_number(args.mask_sigma, "--mask-sigma", 0, open_low=True)
+    check_seed(args.mask_seed, "--mask-seed")
     if args.footprint and args.method == "median_cut":
         raise ValueError("--footprint draws each light's direction inside its texel; --method median_cut "
                          "does not use it (choose one)")
