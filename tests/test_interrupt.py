@@ -52,21 +52,29 @@ def _spawn(tmp_path: Path, name: str, text: str) -> subprocess.Popen:
                             start_new_session=True, env=env)
 
 
+def _interrupt(proc, ready: Path, wait: float, send, settle: float = 0.0, timeout: float = 30):
+    """Once ``ready`` exists (and ``settle`` seconds later), SIGINT by ``send`` (``os.killpg``: the
+    process group, as a terminal does; ``os.kill``: the process alone); returns its stderr and the
+    seconds it took to exit.  The group is killed if it has not exited."""
+    try:
+        _wait_for(ready, wait)
+        time.sleep(settle)
+        send(proc.pid, signal.SIGINT)
+        t0 = time.monotonic()
+        err = proc.communicate(timeout=timeout)[1]
+        return err, time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+
+
 @pytest.mark.parametrize("when", ["starting", "running"])
 def test_ctrl_c_stops_a_pool_quietly(tmp_path, when):
     """A Ctrl-C reaches the whole process group: while the workers start up (importing) or while they
     run tasks, the pool ends within a few seconds (twelve tasks of 4 s were queued), no process prints
     a traceback, the running tasks stop where they are and no queued task starts afterwards."""
     proc = _spawn(tmp_path, "pool.py", SCRIPT)
-    try:
-        _wait_for(tmp_path / ("submitted" if when == "starting" else "start0"), 60)
-        os.killpg(proc.pid, signal.SIGINT)
-        t0 = time.monotonic()
-        err = proc.communicate(timeout=30)[1]
-        took = time.monotonic() - t0
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
+    err, took = _interrupt(proc, tmp_path / ("submitted" if when == "starting" else "start0"), 60, os.killpg)
     assert proc.returncode == 130, err
     assert "Traceback" not in err and err.strip() == "interrupted", err
     assert took < 3.5, took  # less than one task: the running ones were stopped, the queued ones dropped
@@ -199,16 +207,7 @@ def test_ctrl_c_does_not_wait_for_a_long_kernel(tmp_path):
     (interrupt.run_in_thread, the kernel releasing the GIL): a Ctrl-C stops the call within a second
     instead of after the kernel."""
     proc = _spawn(tmp_path, "kernel.py", KERNEL_SCRIPT)
-    try:
-        _wait_for(tmp_path / "started", 120)
-        time.sleep(0.5)
-        os.kill(proc.pid, signal.SIGINT)
-        t0 = time.monotonic()
-        err = proc.communicate(timeout=60)[1]
-        took = time.monotonic() - t0
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
+    err, took = _interrupt(proc, tmp_path / "started", 120, os.kill, settle=0.5, timeout=60)
     assert proc.returncode == 130 and err.strip().endswith("interrupted"), err
     assert took < 2.0, took
 

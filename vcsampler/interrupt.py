@@ -40,19 +40,26 @@ class Terminated(KeyboardInterrupt):
 
 
 @contextlib.contextmanager
-def terminating():
-    """SIGTERM raises :class:`Terminated` inside the block (from the main thread; elsewhere a no-op)."""
+def _handler(signum, handler):
+    """``handler`` for signal ``signum`` inside the block, the previous one restored after (from the
+    main thread, where Python runs signal handlers; elsewhere a no-op)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-
-    def handler(signum, frame):
-        raise Terminated("terminated (SIGTERM)")
-    old = signal.signal(signal.SIGTERM, handler)
+    old = signal.signal(signum, handler)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, old)
+        signal.signal(signum, old)
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated("terminated (SIGTERM)")
+
+
+def terminating():
+    """SIGTERM raises :class:`Terminated` inside the block (from the main thread; elsewhere a no-op)."""
+    return _handler(signal.SIGTERM, _raise_terminated)
 
 
 def render(scene, integrator=None, **kwargs):
@@ -129,29 +136,22 @@ def deferring():
         yield
         return
     caught = []
-    old = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
-    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
-        yield
+        with _handler(signal.SIGINT, lambda signum, frame: caught.append(signum)):
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            try:
+                yield
+            finally:
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # a pending one reaches the note-taker
     finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # a pending one reaches the note-taker
-        signal.signal(signal.SIGINT, old)
         if caught:
             signal.raise_signal(signal.SIGINT)
 
 
-@contextlib.contextmanager
 def _sigint_ignored():
     """SIGINT ignored inside the block (main thread only): for a few statements that must not be
     interrupted, where a Ctrl-C is already being handled."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old)
+    return _handler(signal.SIGINT, signal.SIG_IGN)
 
 
 class Pool(ProcessPoolExecutor):
