@@ -289,6 +289,11 @@ class ScreenSampler:
         """Per-pass state of the plugin from the ``seed`` property, the render seed and the round
         (one-element arrays of the variant; opaque under a JIT); called by ``seed`` / ``advance``."""
 
+    def _pass_inputs(self, render_seed: int, rnd: int):
+        """``(seed property, render seed, round)`` of a pass as one-element arrays of the variant: what
+        :meth:`_on_pass` receives in the scalar path."""
+        return tuple(self._ops.u32([int(v) & hashing.U32_MASK]) for v in (self._base_seed, render_seed, rnd))
+
     def _on_bind(self):
         """Rebuild what depends on the bound scene (:meth:`bind_film`'s ``emitter_images``)."""
 
@@ -479,8 +484,7 @@ class ScreenSampler:
             self._scalar_tile_state()
         ops, lanes = self._ops, self._scalar_lanes
         self._rkey = hashing.combine(self._key, ops.u32(np.full(lanes, rnd, dtype=np.int64)))
-        u = lambda v: ops.u32([int(v) & hashing.U32_MASK])  # noqa: E731
-        self._on_pass(u(self._base_seed), u(self._scalar_group[0]), u(rnd))
+        self._on_pass(*self._pass_inputs(self._scalar_group[0], rnd))
         self._dim = ops.u32(np.full(lanes, dim, dtype=np.int64))
         values = (self._sample_1d(),) if kind == 1 else self._sample_2d()
         next_dim = int(np.asarray(self._dim).ravel()[0])

@@ -728,8 +728,7 @@ class VCSampler(ScreenSampler):
     def offset_state(self, render_seed: int, rnd: int):
         """The offset state (:func:`vcsampler.samplers.hashing.offset_state`) of round ``rnd`` of a
         render with seed ``render_seed``, as a one-element array of the variant."""
-        u = lambda v: self._ops.u32([int(v) & hashing.U32_MASK])  # noqa: E731
-        return hashing.offset_state(u(self._base_seed), u(render_seed), u(rnd))
+        return hashing.offset_state(*self._pass_inputs(render_seed, rnd))
 
     def _lanes(self) -> Lanes:
         m = self._rside
