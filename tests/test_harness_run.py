@@ -138,6 +138,13 @@ def test_run_resume_report(mi_variant, tmp_path):
     path = report.write_report(more, cfg.out)
     text = path.read_text()
     assert "## Verdict" in text and "## References" in text and "cannot be checked" in text
+    # every render keeps its error's block means, and the bias check tests each cell of 3 seeds against
+    # the reference's error from its batches
+    from vcsampler.harness import bias
+    assert all(b.shape == (3, bias.GRID, bias.GRID) for b in more["blocks"].values()) and len(more["blocks"]) == 10
+    ref_blocks = more["reference_blocks"]["soft_shadow"]
+    assert ref_blocks["dof"] == cfg.ref_batches - 1 and ref_blocks["var"].shape == (bias.GRID, bias.GRID)
+    assert "## Bias check" in text and "| independent | 6 |" in text
     import mitsuba as mi
     assert f"Mitsuba variant `{mi.variant()}`" in text
     for scene in cfg.scenes:

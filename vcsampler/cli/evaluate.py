@@ -10,6 +10,8 @@ DESCRIPTION = (
     "DIR/measurements.csv (every render) and DIR/summary.csv. Renders are cached (DIR/cache by "
     "default): a re-run resumes. --quick: 64x64 films, spp 1/4/16/64, 8 seeds, 4096-spp references "
     "(a few minutes on 2 cores). Default (full): 128x128, spp 1..256, 8 seeds, 16384-spp references. "
+    "The report checks every (scene, sampler, count) for bias: the mean of its renders over the seeds "
+    "against the reference, beyond the noise of both (more --seeds, more power). "
     "The report also gets the sampler test battery of every entry (--no-battery to skip) and, with the "
     "envmap scene, the environment-lighting section of eval/envlights.py (--no-envlights to skip). "
     "--scene FILE.xml benchmarks any Mitsuba 3 scene file (repeatable; -D key=value for its parameters, "

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io import save_figure, write_text
-from . import denoise, metrics, sections
+from . import bias, denoise, metrics, sections
 from .runner import CROP_SPP
 
 METRICS = ("mse", "rel_mse", "mse_blur1", "mse_blur2", "gain_blur1", "gain_blur2", "lowfreq")
@@ -179,8 +179,11 @@ def _not_above(ours, other) -> bool:
     return a <= b or a - b <= math.hypot(ca if math.isfinite(ca) else 0.0, cb if math.isfinite(cb) else 0.0)
 
 
-def criteria(summary, config, samplers) -> list[dict]:
+def criteria(summary, config, samplers, biased=frozenset()) -> list[dict]:
     """:data:`CRITERIA` for every ``vcsampler`` entry; peers compared only at counts they really render.
+
+    ``biased``: the (scene, sampler, spp) cells the bias check flags (:mod:`.bias`); a row names the
+    peers of its comparison among them (``best_other_biased``, ``biased_peers``) and counts them as usual.
 
     Rows: ``criterion`` ``"blur_low"`` (one per entry, scene and count 1-16: ``met``, the best other
     sampler there and the ratios over ``independent`` and ``zsobol``), ``"blur_geomean"`` (one per
@@ -205,6 +208,7 @@ def criteria(summary, config, samplers) -> list[dict]:
                     rows.append({"criterion": "blur_low", "sampler": v, "scene": scene, "spp": n, "value": mine[0],
                                  "ci": mine[1], "best_other": best,
                                  "best_other_value": peer[best][0] if best else float("nan"),
+                                 "best_other_biased": (scene, best, n) in biased,
                                  "independent_ratio": _ratio(ind[0], mine[0]) if ind else float("nan"),
                                  "zsobol_ratio": _ratio(zs[0], mine[0]) if zs else float("nan"),
                                  "lowest": best is None or mine[0] < peer[best][0],
@@ -221,6 +225,8 @@ def criteria(summary, config, samplers) -> list[dict]:
                     rows.append({"criterion": "mse_4up", "sampler": v, "scene": scene, "spp": n, "value": m[0],
                                  "vs_stratified": _ratio(m[0], st[0]) if st else float("nan"),
                                  "vs_ldsampler": _ratio(m[0], ld[0]) if ld else float("nan"),
+                                 "biased_peers": [s for s, e in (("stratified", st), ("ldsampler", ld))
+                                                  if e is not None and (scene, s, n) in biased],
                                  "met": all(_not_above(m, e) for e in (st, ld) if e is not None)})
             for p in GEOMEAN_PEERS:
                 if logs[p]:
@@ -283,15 +289,24 @@ def records_csv(records) -> str:
     return buf.getvalue()
 
 
-def summary_csv(summary) -> str:
+def summary_csv(summary, checked=None) -> str:
+    """One row per (scene, sampler, spp): seeds, time, every measure with its 95 % half-width, and with
+    ``checked`` (:func:`bias_results`) the bias check's relative bias, its half-width, Holm p and verdict
+    (empty where the cell was not checked)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     tiles = sorted({k for v in summary.values() for k in v if k.startswith("tiling")})
     ms = list(METRICS) + list(DENOISE_METRICS if denoised(summary) else ()) + tiles
-    w.writerow(["scene", "sampler", "spp", "seeds", "time_s"] + [c for m in ms for c in (m, m + "_ci95")])
+    bias_cols = ["bias_rel", "bias_rel_ci95", "bias_p_holm", "biased"] if checked is not None else []
+    w.writerow(["scene", "sampler", "spp", "seeds", "time_s"] + [c for m in ms for c in (m, m + "_ci95")] + bias_cols)
     for k in sorted(summary):
         v = summary[k]
-        w.writerow([*k, v["n"], _fmt_csv(v["time_s"])] + [_fmt_csv(x) for m in ms for x in v.get(m, (None, None))])
+        row = [*k, v["n"], _fmt_csv(v["time_s"])] + [_fmt_csv(x) for m in ms for x in v.get(m, (None, None))]
+        if checked is not None:
+            r = checked.get(k)
+            row += ([_fmt_csv(r["rel_bias"]), _fmt_csv(r["rel_bias_ci"]), _fmt_csv(r["p_holm"]),
+                     int(r["biased"])] if r else ["", "", "", ""])
+        w.writerow(row)
     return buf.getvalue()
 
 
@@ -585,8 +600,8 @@ def _met_low(r) -> str:
     return "yes" if r["lowest"] else "yes (tie)"
 
 
-def _criteria_section(cfg, summary, samplers) -> list[str]:
-    rows = criteria(summary, cfg, samplers)
+def _criteria_section(cfg, summary, samplers, biased=frozenset()) -> list[str]:
+    rows = criteria(summary, cfg, samplers, biased)
     out = ["\n## The dither-array sampler against the others: blurred MSE at 1-16 spp, MSE at >= 4 spp\n"]
     if not rows:
         return out + ["No `vcsampler` entry was measured in this run: the criteria cannot be checked."]
@@ -599,7 +614,8 @@ def _criteria_section(cfg, summary, samplers) -> list[str]:
             "| met |", "|---|---|---|---|---|---|---|---|---|"]
     for r in (r for r in rows if r["criterion"] == "blur_low"):
         out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} ± {_g(r['ci'], 2)} | "
-                   f"{r['best_other']} | {_g(r['best_other_value'])} | {_g(r['independent_ratio'])} | "
+                   f"{r['best_other']}{' (biased)' if r['best_other_biased'] else ''} | "
+                   f"{_g(r['best_other_value'])} | {_g(r['independent_ratio'])} | "
                    f"{_g(r['zsobol_ratio'])} | {_met_low(r)} |")
     out += [f"\nAdvantage in blurred MSE: {CRITERIA['blur_geomean']}.\n",
             "| sampler | scene | " + " | ".join(f"{p} / ours (counts)" for p in GEOMEAN_PEERS) + " | met |",
@@ -614,8 +630,14 @@ def _criteria_section(cfg, summary, samplers) -> list[str]:
             "| sampler | scene | spp | MSE | ours / stratified | ours / ldsampler | met |",
             "|---|---|---|---|---|---|---|"]
     for r in (r for r in rows if r["criterion"] == "mse_4up"):
-        out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | {_g(r['vs_stratified'])} | "
-                   f"{_g(r['vs_ldsampler'])} | {'yes' if r['met'] else '**no**'} |")
+        mark = {p: " (biased)" if p in r["biased_peers"] else "" for p in ("stratified", "ldsampler")}
+        out.append(f"| {r['sampler']} | {r['scene']} | {r['spp']} | {_g(r['value'])} | "
+                   f"{_g(r['vs_stratified'])}{mark['stratified']} | {_g(r['vs_ldsampler'])}{mark['ldsampler']} | "
+                   f"{'yes' if r['met'] else '**no**'} |")
+    if biased:
+        out.append("\n(biased): the bias check below flags that peer's cell -- its estimate is off in expectation "
+                   "there, which does not say that its lower error comes from the bias (the check's share of the "
+                   "MSE does); the comparison counts it as any other.")
     out += ["\n| sampler | " + " | ".join(f"{c}: met" for c in CRITERIA) + " |", "|---|" + "---|" * len(CRITERIA)]
     for v in dict.fromkeys(r["sampler"] for r in rows):
         cells = []
@@ -623,6 +645,57 @@ def _criteria_section(cfg, summary, samplers) -> list[str]:
             rs = [r for r in rows if r["criterion"] == c and r["sampler"] == v and r.get("scene") != "all scenes"]
             cells.append(f"{sum(r['met'] for r in rs)} of {len(rs)}")
         out.append(f"| {v} | " + " | ".join(cells) + " |")
+    return out
+
+
+def bias_results(data) -> dict:
+    """The bias check (:func:`.bias.check_cells`) of every cell of ``data`` that has its renders' block means
+    and a scene reference to test against: ``{(scene, sampler, spp): result or None}``."""
+    blocks, refs = data.get("blocks") or {}, data.get("reference_blocks") or {}
+    cells = {k: b for k, b in blocks.items() if b is not None and refs.get(k[0]) is not None}
+    return bias.check_cells(cells, refs)
+
+
+def _bias_section(data, cfg, samplers, results, summary=None) -> list[str]:
+    blocks, refs = data.get("blocks") or {}, data.get("reference_blocks") or {}
+    out = ["\n## Bias check\n",
+           f"Is a sampler's mean over its seeds off the reference by more than the noise of both? Welch's t test "
+           f"of the mean luminance error over the seeds, on the whole image and on each of {bias.GRID}x"
+           f"{bias.GRID} blocks (against the reference's own error, from its batches), Bonferroni over those "
+           f"tests and Holm over the {sum(r is not None for r in results.values())} cells checked; a cell is "
+           f"biased when its corrected p-value is below {bias.ALPHA} (module `vcsampler.harness.bias`). "
+           "Relative bias: the mean error of the image over the reference's mean luminance, ± its 95 % "
+           "interval; block: the block with the smallest p (row, column), its mean error over the reference's "
+           "mean there; share of the MSE: the squared bias of the block means (less their noise) over the "
+           "cell's MSE, a lower bound of what the bias contributes (its variation inside a block is not "
+           "counted) -- at higher counts the variance falls and the bias stays.\n"]
+    flagged = sorted(k for k, r in results.items() if r is not None and r["biased"])
+    if flagged:
+        out += ["| scene | sampler | spp | relative bias | block | its relative bias | share of the MSE | p (Holm) |",
+                "|---|---|---|---|---|---|---|---|"]
+        for k in flagged:
+            r = results[k]
+            mse = (summary or {}).get(k, {}).get("mse", (float("nan"),))[0]
+            share = f"{r['bias_sq'] / mse:.1%}" if mse > 0 else "n/a"
+            out.append(f"| {k[0]} | {k[1]} | {k[2]} | {r['rel_bias']:+.2%} ± {r['rel_bias_ci']:.2%} | "
+                       f"{r['block'][0]}, {r['block'][1]} | {r['block_rel_bias']:+.1%} | {share} | {r['p_holm']:.1e} |")
+        out.append("")
+    else:
+        out.append("No cell is biased at this level.\n")
+    out += ["| sampler | cells checked | biased |", "|---|---|---|"]
+    for s in samplers:
+        rs = [r for k, r in results.items() if k[1] == s and r is not None]
+        out.append(f"| {s} | {len(rs)} | {sum(r['biased'] for r in rs)} |")
+    unchecked = sorted(k for k in blocks if results.get(k) is None)
+    if unchecked:
+        out.append(f"\nNot checked: {len(unchecked)} cells (renders cached by a version that kept no block means, "
+                   f"a render with NaN pixels, fewer than {bias.MIN_SEEDS} seeds or a film under {bias.GRID} px; "
+                   "a fresh `--cache` checks the first).")
+    unknown = [s for s in cfg["scenes"] if refs.get(s) is not None and refs[s]["var"] is None]
+    if unknown:
+        out.append(f"\nThe reference's own error is unknown for {', '.join(unknown)} (the user's file, or its batches "
+                   "are no longer in the cache) and taken as zero there: an inexact reference makes every "
+                   "sampler look biased on that scene.")
     return out
 
 
@@ -830,15 +903,18 @@ def write_report(data: dict, out, progress: bool = False) -> Path:
     records = data["records"]
     samplers = list(cfg["samplers"])
     summary = summarize(records)
+    checked = bias_results(data)
+    biased = frozenset(k for k, r in checked.items() if r is not None and r["biased"])
     # a report of an earlier run must not stand beside this run's CSVs if this one is killed half-way
     (out / "report.md").unlink(missing_ok=True)
     write_text(out / "measurements.csv", records_csv(records))
-    write_text(out / "summary.csv", summary_csv(summary))
+    write_text(out / "summary.csv", summary_csv(summary, checked))
     lines = [*_header(data, cfg, samplers, records),
              *_references_section(data, cfg, summary),
              *_verdict_section(cfg, summary, samplers),
-             *_criteria_section(cfg, summary, samplers),
+             *_criteria_section(cfg, summary, samplers, biased),
              *_ranking_section(cfg, summary, samplers),
+             *_bias_section(data, cfg, samplers, checked, summary),
              *_denoiser_section(records, cfg, samplers)]
     from tqdm import tqdm
     for scene in tqdm(cfg["scenes"], desc="report plots", unit="scene", disable=not progress, dynamic_ncols=True):

@@ -40,7 +40,7 @@ import numpy as np
 from .. import interrupt, samplers
 from ..io import atomic_write, file_lock
 from ..variants import variant
-from . import denoise, entries, metrics, references, scenes, sources
+from . import bias, denoise, entries, metrics, references, scenes, sources
 
 LADDER = (1, 2, 4, 8, 16, 32, 64, 128, 256)
 MAX_SPP = 65536
@@ -159,9 +159,13 @@ def render_path(cache, scene_key, ref, entry, tag, dn, spp: int, seed: int) -> P
     return render_dir(cache, scene_key, ref, entry, tag, dn) / f"spp{spp}_seed{seed}.npz"
 
 
-def save_render(path: Path, record: dict, spectrum: np.ndarray, image: np.ndarray | None) -> None:
-    """Store one render's measures (and, for the crops, its image) as one compressed ``.npz``, atomically."""
+def save_render(path: Path, record: dict, spectrum: np.ndarray, image: np.ndarray | None,
+                blocks: np.ndarray | None = None) -> None:
+    """Store one render's measures (and, for the crops, its image; ``blocks``: the block means of its
+    error, :func:`.bias.block_means`) as one compressed ``.npz``, atomically."""
     arrays = {"record": np.array(json.dumps(record)), "spectrum": np.asarray(spectrum, dtype=np.float64)}
+    if blocks is not None:
+        arrays["blocks"] = np.asarray(blocks, dtype=np.float64)
     if image is not None:
         arrays["image"] = np.asarray(image, dtype=np.float16)
 
@@ -172,13 +176,15 @@ def save_render(path: Path, record: dict, spectrum: np.ndarray, image: np.ndarra
     atomic_write(path, write)
 
 
-def load_render(path) -> tuple[dict, np.ndarray, np.ndarray | None]:
-    """``(record, spectrum, image or None)`` of a render stored by :func:`save_render`."""
+def load_render(path, blocks: bool = False):
+    """``(record, spectrum, image or None)`` of a render stored by :func:`save_render`, and with
+    ``blocks`` its error's block means as a fourth item (None for a render cached before they were kept)."""
     with np.load(path, allow_pickle=False) as z:
         rec = json.loads(str(z["record"]))
         spec = np.array(z["spectrum"])
         img = np.array(z["image"], dtype=np.float32) if "image" in z.files else None
-    return rec, spec, img
+        blk = np.array(z["blocks"]) if blocks and "blocks" in z.files else None
+    return (rec, spec, img, blk) if blocks else (rec, spec, img)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -262,14 +268,16 @@ def _render_seeds(cache, source, ref, entry, tag, dn, used, todo, requested, ref
                "seed": int(seed), "size": w if w == h else f"{w}x{h}", "time_s": elapsed, "code": tag}
         with np.errstate(invalid="ignore", over="ignore"):  # a broken render's measures are NaN, quietly
             rec.update(metrics.measure(img, ref_img, SIGMAS, periods))
-            _, spec = metrics.radial_spectrum(metrics.error_image(img, ref_img))
+            err = metrics.error_image(img, ref_img)
+            _, spec = metrics.radial_spectrum(err)
+            blocks = bias.block_means(err) if min(err.shape) >= bias.GRID else None
         if bad:
             rec["nonfinite_pixels"] = bad
         if dn and not bad:
             albedo, normal = denoise.render_aovs(sc, used, seed)
             rec.update(denoise.measure(img, albedo, normal, ref_img))
         keep = img if (seed == 0 and used in CROP_SPP and not bad) else None
-        save_render(render_path(cache, source.key, ref, entry, tag, dn, used, seed), rec, spec, keep)
+        save_render(render_path(cache, source.key, ref, entry, tag, dn, used, seed), rec, spec, keep, blocks)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -483,16 +491,22 @@ def collect(cfg: EvalConfig, tasks: list[dict] | None = None, srcs=None) -> dict
     """Read every render of ``cfg`` back from the cache (records, spectra, crop images, references)."""
     srcs = scene_sources(cfg) if srcs is None else srcs
     tasks = plan(cfg, srcs) if tasks is None else tasks
-    records, spectra, images = [], {}, {}
+    records, spectra, images, blocks = [], {}, {}, {}
     for t in tasks:
+        cell = (t["scene"], t["entry"], t["spp"])
+        errs = []
         for seed in range(cfg.seeds):
             p = render_path(cfg.cache, t["source"].key, t["ref"], t["entry"], t["tag"], t["dn"], t["spp"], seed)
-            rec, spec, img = load_render(p)
+            rec, spec, img, blk = load_render(p, blocks=True)
             rec["spp_requested"] = t["requested"]
             records.append(rec)
-            spectra.setdefault((t["scene"], t["entry"], t["spp"]), []).append(spec)
+            spectra.setdefault(cell, []).append(spec)
+            errs.append(None if rec.get("nonfinite_pixels") else blk)
             if img is not None:
-                images[(t["scene"], t["entry"], t["spp"])] = img
+                images[cell] = img
+        # the bias check's input: every seed's block means (None: a render cached before they were kept,
+        # or one with NaN pixels -- the cell is not checked)
+        blocks[cell] = np.stack(errs) if all(b is not None for b in errs) else None
     refs = reference_keys(cfg, srcs)
     references_ = {s.label: references.read_exr(references.reference_path(cfg.cache, s.key, refs[s.label]))
                    for s in srcs}
@@ -502,5 +516,18 @@ def collect(cfg: EvalConfig, tasks: list[dict] | None = None, srcs=None) -> dict
     config["variant"] = variant()
     info = {s.label: {"description": s.description, "resolution": list(s.resolution), "key": s.key,
                       "builtin": isinstance(s, sources.BuiltinScene)} for s in srcs}
+    ref_blocks = {s.label: _reference_blocks(cfg.cache, s, refs[s.label], references_[s.label]) for s in srcs}
     return {"records": records, "spectra": spectra, "images": images, "references": references_,
-            "sources": info, "config": config}
+            "sources": info, "config": config, "blocks": blocks, "reference_blocks": ref_blocks}
+
+
+def _reference_blocks(cache, src, key: str, reference) -> dict | None:
+    """:func:`.bias.reference_blocks` of a scene's reference, with the variance from its cached batches
+    (none for a user's file: ``var`` None); None where the film is smaller than the check's grid."""
+    img, meta = reference
+    if min(img.shape[:2]) < bias.GRID:
+        return None
+    n = meta.get("batches") if meta.get("mse_estimate") is not None else None
+    paths = [references.batch_path(cache, src.key, key, b) for b in range(n or 0)]
+    batches = [references.read_exr(p)[0] for p in paths] if n and all(p.exists() for p in paths) else None
+    return bias.reference_blocks(img, batches, meta.get("spp_per_batch") if batches else None)

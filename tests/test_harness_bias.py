@@ -1,0 +1,179 @@
+"""The harness's bias check (vcsampler.harness.bias) on synthetic cells, and its place in the report."""
+import math
+
+import numpy as np
+import pytest
+
+from vcsampler.harness import bias, report
+
+G = bias.GRID
+
+
+def _ref(shape=(64, 64), batches=None, seed=0):
+    rng = np.random.default_rng(seed)
+    img = np.full((*shape, 3), 0.5) + 0.01 * rng.standard_normal((*shape, 3))
+    return bias.reference_blocks(img, batches)
+
+
+def test_block_means_and_weights():
+    e = np.arange(20 * 13, dtype=np.float64).reshape(20, 13)  # sides not multiples of the grid
+    b, w = bias.block_means(e), bias.block_weights(e.shape)
+    assert b.shape == (G, G) and w.sum() == e.size and set(np.unique(w)) <= {2.0, 3.0, 4.0, 6.0}
+    assert math.isclose((b * w).sum() / w.sum(), e.mean())
+    ys, xs = np.linspace(0, 20, G + 1).round().astype(int), np.linspace(0, 13, G + 1).round().astype(int)
+    assert b[3, 5] == e[ys[3]:ys[4], xs[5]:xs[6]].mean()
+    with pytest.raises(ValueError, match=r"sides >= 8"):
+        bias.block_means(np.zeros((7, 64)))
+
+
+def test_reference_variance_from_batches():
+    rng = np.random.default_rng(1)
+    batches = 0.5 + 0.1 * rng.standard_normal((4, 16, 16, 3))
+    ref = bias.reference_blocks(batches.mean(axis=0), batches, batch_spp=16)
+    from vcsampler.harness import metrics
+    bm = np.stack([bias.block_means(metrics.luminance(x)) for x in batches])
+    assert np.allclose(ref["var"], bm.var(axis=0, ddof=1) / 4) and ref["dof"] == 3
+    assert math.isclose(ref["var_mean"], bm.mean(axis=(1, 2)).var(ddof=1) / 4)
+    user = bias.reference_blocks(batches.mean(axis=0))  # a user's file: no error known
+    assert user["var"] is None and user["var_mean"] == 0 and user["dof"] == math.inf
+    with pytest.raises(ValueError, match="batches"):
+        bias.reference_blocks(batches.mean(axis=0), batches[:1], batch_spp=16)
+
+
+def _cells(rng, n, k=16, sd=0.05, shift=None):
+    """``n`` unbiased cells of ``k`` renders (normal block errors of sd ``sd``); ``shift``: added to cell 0."""
+    cells = {(f"s{i % 4}", "independent" if i < 4 else f"smp{i}", 4): rng.normal(0, sd, (k, G, G)) for i in range(n)}
+    if shift is not None:
+        key = ("s0", "smp_biased", 4)
+        cells[key] = rng.normal(0, sd, (k, G, G)) + shift
+    return cells
+
+
+def test_unbiased_cells_pass_and_a_biased_one_is_found():
+    """200 unbiased cells (16 renders each): none flagged at the family-wise 1 % (the chance of any
+    false flag is below 1 % by Holm, so a fixed seed passing is not luck); a cell whose whole image is
+    off by 12 standard errors of the image mean (1.5 of one block's: no block test sees it) is found
+    through the image mean.  With 16 renders, Holm over 201 cells and Bonferroni over 65 tests ask
+    for |t| above ~10 (Student's t with 15 degrees of freedom at p ~ 8e-7): 12 passes, 6 would not."""
+    rng = np.random.default_rng(20261225)
+    refs = {f"s{i}": _ref(seed=i) for i in range(4)}
+    out = bias.check_cells(_cells(rng, 200), refs)
+    assert len(out) == 200 and not any(r["biased"] for r in out.values())
+    ps = np.array([r["p"] for r in out.values()])
+    assert 0.2 < np.median(ps) <= 1  # Bonferroni over 65 tests: most cells far from significance
+    shift = 12 * 0.05 / math.sqrt(16 * G * G)  # twelve standard errors of the image mean
+    out = bias.check_cells(_cells(rng, 200, shift=shift), refs)
+    flagged = [k for k, r in out.items() if r["biased"]]
+    assert flagged == [("s0", "smp_biased", 4)]
+    r = out[flagged[0]]
+    assert abs(r["rel_bias"] - shift / refs["s0"]["mean"]) < 3 * r["rel_bias_ci"] / 1.96
+    # its squared bias, less the noise of the block means (E m^2 = b^2 + v, v = sd^2 / 16 = b^2 / 2.25 here):
+    # averaged over 64 blocks, within 30 % (the estimate's sd is ~10 %)
+    assert abs(r["bias_sq"] / shift ** 2 - 1) < 0.3
+    assert all(out[k]["bias_sq"] < 0.5 * shift ** 2 for k in out if k != flagged[0])
+
+
+def test_a_local_bias_is_found_in_its_block():
+    rng = np.random.default_rng(3)
+    refs = {"s0": _ref()}
+    x = rng.normal(0, 0.05, (16, G, G))
+    x[:, 2, 6] += 8 * 0.05 / 4  # eight standard errors of that block's mean, nothing elsewhere
+    r = bias.check_cells({("s0", "a", 4): x}, refs)[("s0", "a", 4)]
+    assert r["biased"] and r["block"] == (2, 6) and r["block_rel_bias"] > 0
+
+
+def test_the_reference_error_counts():
+    """A mean off by 4 of its own standard errors in every block is no bias when the reference's batches
+    vary as much (its error then explains it)."""
+    rng = np.random.default_rng(4)
+    x = rng.normal(0, 0.05, (16, G, G)) + 4 * 0.05 / 4
+    exact = {"s0": _ref()}
+    noisy = dict(_ref(), var=np.full((G, G), (8 * 0.05 / 4) ** 2), var_mean=(8 * 0.05 / 4) ** 2, dof=3.0)
+    assert bias.check_cells({("s0", "a", 4): x}, exact)[("s0", "a", 4)]["biased"]
+    assert not bias.check_cells({("s0", "a", 4): x}, {"s0": noisy})[("s0", "a", 4)]["biased"]
+
+
+def test_heavy_tails_are_floored_by_independent():
+    """A heavy-tailed error whose rare large values no seed drew: the renders' mean is low and their
+    spread small, which alone reads as bias; with ``independent``'s variance at the same count as the
+    floor (it drew its tail) it does not."""
+    rng = np.random.default_rng(5)
+    refs = {"s0": _ref()}
+    k = 16
+    quiet = rng.normal(-0.02, 0.005, (k, G, G))  # the tail's share missing, little spread
+    alone = bias.check_cells({("s0", "x", 4): quiet}, refs)
+    assert alone[("s0", "x", 4)]["biased"]
+    ind = rng.normal(0, 0.05, (k, G, G))
+    ind[3] += 0.8  # independent drew the tail once
+    both = bias.check_cells({("s0", "x", 4): quiet, ("s0", "independent", 2): ind}, refs)
+    assert not both[("s0", "x", 4)]["biased"] and not both[("s0", "independent", 2)]["biased"]
+    # the floor is independent's variance at its nearest count, scaled by the count ratio (1/spp)
+    fl = bias.floors({("s0", "independent", 2): ind}, refs, ("s0", "x", 4))
+    assert np.allclose(fl["blocks"], ind.var(axis=0, ddof=1) / 2)
+
+
+def test_heavy_tails_are_floored_by_the_reference_batches():
+    """A quiet cell (16 renders at 4 spp that missed the tail of block (0, 0): mean 0.006 low, spread
+    0.001) and no independent in the run: against the reference's own error alone (16 batches of 256
+    samples, block means spread by 0.002: standard error 0.0005) it reads as bias; the floor -- one
+    batch's variance per sample, 0.002^2 * 256 / 4 per render, standard error 0.004 over 16 renders --
+    explains it."""
+    rng = np.random.default_rng(7)
+    batches = 0.5 + 1e-4 * rng.standard_normal((16, 64, 64, 3))
+    batches[:, :8, :8] += rng.normal(0, 0.002, 16)[:, None, None, None]
+    ref = bias.reference_blocks(batches.mean(axis=0), batches, batch_spp=256)
+    assert ref["batch"]["spp"] == 256 and ref["dof"] == 15
+    quiet = rng.normal(0, 0.001, (16, G, G))
+    quiet[:, 0, 0] -= 0.006
+    fl = bias.floors({}, {"s0": ref}, ("s0", "x", 4))
+    assert np.allclose(fl["blocks"], np.maximum(ref["batch"]["blocks"] * 64, (bias.RESOLUTION * ref["blocks"]) ** 2))
+    with_floor = bias.cell_test(quiet, ref, fl)
+    without = bias.cell_test(quiet, ref)
+    assert with_floor["p"] > 0.05 and without["p"] < 1e-6 and without["block"] == (0, 0)
+    with pytest.raises(ValueError, match="batch_spp"):
+        bias.reference_blocks(batches.mean(axis=0), batches)
+
+
+def test_blocks_without_noise_are_not_bias():
+    """A background every render and the reference give exactly (but for float rounding): no variance
+    anywhere, a mean error of 1e-7 relative -- not a bias (the resolution floor)."""
+    ref = _ref()
+    x = np.full((16, G, G), 1e-7 * 0.5)
+    assert not bias.check_cells({("s0", "a", 4): x}, {"s0": ref})[("s0", "a", 4)]["biased"]
+
+
+def test_too_few_seeds_are_not_checked():
+    out = bias.check_cells({("s0", "a", 4): np.zeros((2, G, G))}, {"s0": _ref()})
+    assert out == {("s0", "a", 4): None}
+
+
+def test_report_section_csv_and_criteria_marks():
+    """The report names the biased cell, the summary CSV carries the check's columns, and a criteria
+    row whose best other sampler is that cell says so."""
+    rng = np.random.default_rng(6)
+    ref = _ref(seed=0)
+    blocks = {("sc", "vcsampler", 4): rng.normal(0, 0.05, (8, G, G)),
+              ("sc", "independent", 4): rng.normal(0, 0.1, (8, G, G)),
+              ("sc", "stratified", 4): rng.normal(-0.2, 0.01, (8, G, G)),
+              ("sc", "zsobol", 4): None}  # cached before the check: not checked
+    data = {"blocks": blocks, "reference_blocks": {"sc": ref}}
+    checked = report.bias_results(data)
+    assert checked[("sc", "stratified", 4)]["biased"] and not checked[("sc", "vcsampler", 4)]["biased"]
+    cfg = {"scenes": ["sc"], "spp": [4]}
+    text = "\n".join(report._bias_section(data, cfg, ["vcsampler", "independent", "stratified", "zsobol"], checked))
+    assert "| sc | stratified | 4 |" in text and "Not checked: 1 cells" in text
+    assert "| stratified | 1 | 1 |" in text and "| vcsampler | 1 | 0 |" in text
+    summary = {k: {"n": 8, "time_s": 1.0, "mse": (v, 0.0), "mse_blur1": (v, 0.0)}
+               for k, v in ((("sc", "vcsampler", 4), 2.0), (("sc", "stratified", 4), 1.0),
+                            (("sc", "independent", 4), 3.0))}
+    head, *rows = report.summary_csv(summary, checked).splitlines()
+    assert head.endswith("bias_rel,bias_rel_ci95,bias_p_holm,biased")
+    assert [r.split(",")[-1] for r in rows] == ["0", "1", "0"]  # independent, stratified, vcsampler
+    biased = frozenset(k for k, r in checked.items() if r and r["biased"])
+    crit = report.criteria(summary, cfg, ["vcsampler", "independent", "stratified"], biased)
+    low = [r for r in crit if r["criterion"] == "blur_low"][0]
+    assert low["best_other"] == "stratified" and low["best_other_biased"] and not low["met"]
+    mse = [r for r in crit if r["criterion"] == "mse_4up"][0]
+    assert mse["biased_peers"] == ["stratified"]
+    assert "stratified (biased)" in "\n".join(report._criteria_section(cfg, summary, ["vcsampler", "independent",
+                                                                                      "stratified"], biased))
