@@ -177,3 +177,20 @@ def test_report_section_csv_and_criteria_marks():
     assert mse["biased_peers"] == ["stratified"]
     assert "stratified (biased)" in "\n".join(report._criteria_section(cfg, summary, ["vcsampler", "independent",
                                                                                       "stratified"], biased))
+
+
+def test_joint_strata_sees_the_dependence_of_two_dimensions(mi_variant, eval_script):
+    """eval/joint_strata.py on 4 spp: ``independent`` and ``vcsampler`` have two dimensions of a sample
+    independent (stratum coincidence x n within 0.05 of 1 over 4 seeds x 16384 lanes x 2 pairs, whose
+    binomial sd is ~0.005; no equal values), Mitsuba's ``ldsampler`` gives the same number in two dimensions of
+    a quarter of its samples and ``stratified`` almost never puts dimensions d and d + 2 in one stratum."""
+    mod = eval_script("joint_strata")
+    n = 4
+    stats = {}
+    for name in ("independent", "vcsampler", "stratified", "ldsampler"):
+        u = mod.draws(name, n)
+        s = np.minimum((u * n).astype(np.int64), n - 1)
+        stats[name] = (n * np.mean(s[..., :-2] == s[..., 2:]), np.mean(u[..., :-1] == u[..., 1:]))
+    for name in ("independent", "vcsampler"):
+        assert abs(stats[name][0] - 1) < 0.05 and stats[name][1] == 0, (name, stats[name])
+    assert stats["stratified"][0] < 0.1 and stats["ldsampler"][1] > 0.2
