@@ -175,6 +175,10 @@ def test_compare_runs_script(eval_script, tmp_path, capsys):
     assert len(rows) == 6 and all(lo < r < hi for _, r, lo, hi in rows)
     g, lo, hi, n = summary["x"]
     assert n == 6 and lo < 2.0 < hi and 1.8 < g < 2.2 and hi / lo < 1.3
+    # the pooled interval: the cells' delta-method variances (not their t intervals divided by 1.96)
+    a, b = mod.read_runs(tmp_path / "a", "mse"), mod.read_runs(tmp_path / "b", "mse")
+    var = [metrics.log_ratio(b[k], a[k])[1] for k in sorted(set(a) & set(b))]
+    assert math.isclose(math.log(hi / g), 1.96 * math.sqrt(sum(var)) / 6, rel_tol=1e-9)
     assert mod.main([str(tmp_path / "a"), str(tmp_path / "b")]) == 0
     assert "geometric mean" in capsys.readouterr().out
     with pytest.raises(SystemExit, match="does not exist"):

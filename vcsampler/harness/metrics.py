@@ -23,7 +23,7 @@ Measures:
   (bins whose indices are multiples of ``W/p`` and ``H/p``, DC excluded) over the mean power off
   it: 1 for error without a ``p``-periodic component, > 1 when a tiled mask shows through.
 * :func:`loglog_slope`, :func:`mean_ci` -- convergence slope and t-based confidence intervals;
-  :func:`ratio_ci` -- the ratio of two independent means with its interval.
+  :func:`log_ratio`, :func:`ratio_ci` -- the ratio of two independent means with its variance and interval.
 """
 from __future__ import annotations
 
@@ -206,25 +206,36 @@ def mean_ci(values, level: float = 0.95) -> tuple[float, float]:
     return float(v.mean()), t * float(v.std(ddof=1)) / math.sqrt(v.size)
 
 
-def ratio_ci(a, b, level: float = 0.95) -> tuple[float, float, float]:
-    """``(mean(a) / mean(b), low, high)``: the ratio of the means of two independent samples and its
-    two-sided ``level`` interval, from the delta method on the log ratio,
-    ``var(log r) ~ s_a^2 / (n_a mean_a^2) + s_b^2 / (n_b mean_b^2)``, with Welch-Satterthwaite degrees
-    of freedom.  NaN when either sample has fewer than two values or a mean that is not positive."""
+def log_ratio(a, b) -> tuple[float, float, float]:
+    """``(log(mean(a) / mean(b)), var, dof)``: the log ratio of the means of two independent samples, its
+    variance by the delta method, ``s_a^2 / (n_a mean_a^2) + s_b^2 / (n_b mean_b^2)``, and Welch-Satterthwaite
+    degrees of freedom (infinite when the variance is 0).  NaN when either sample has fewer than two
+    finite values or a mean that is not positive."""
     x = np.asarray(a, dtype=np.float64)
     y = np.asarray(b, dtype=np.float64)
     x, y = x[np.isfinite(x)], y[np.isfinite(y)]
-    nan = (float("nan"),) * 3
     if x.size < 2 or y.size < 2 or x.mean() <= 0 or y.mean() <= 0:
-        return nan
-    from scipy import stats
+        return (float("nan"),) * 3
     va = x.var(ddof=1) / (x.size * x.mean() ** 2)
     vb = y.var(ddof=1) / (y.size * y.mean() ** 2)
-    r = float(x.mean() / y.mean())
     if va + vb == 0:
-        return r, r, r
+        return math.log(x.mean() / y.mean()), 0.0, math.inf
     df = (va + vb) ** 2 / (va ** 2 / (x.size - 1) + vb ** 2 / (y.size - 1))
-    half = float(stats.t.ppf(0.5 + level / 2, df)) * math.sqrt(va + vb)
+    return math.log(x.mean() / y.mean()), float(va + vb), float(df)
+
+
+def ratio_ci(a, b, level: float = 0.95) -> tuple[float, float, float]:
+    """``(mean(a) / mean(b), low, high)``: the ratio of the means of two independent samples and its
+    two-sided ``level`` interval, Student's t on :func:`log_ratio` (delta method, Welch-Satterthwaite
+    degrees of freedom).  NaN when either sample has fewer than two values or a mean that is not positive."""
+    lr, var, df = log_ratio(a, b)
+    if not math.isfinite(lr):
+        return (float("nan"),) * 3
+    r = math.exp(lr)
+    if var == 0:
+        return r, r, r
+    from scipy import stats
+    half = float(stats.t.ppf(0.5 + level / 2, df)) * math.sqrt(var)
     return r, r * math.exp(-half), r * math.exp(half)
 
 
