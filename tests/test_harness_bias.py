@@ -194,3 +194,11 @@ def test_joint_strata_sees_the_dependence_of_two_dimensions(mi_variant, eval_scr
     for name in ("independent", "vcsampler"):
         assert abs(stats[name][0] - 1) < 0.05 and stats[name][1] == 0, (name, stats[name])
     assert stats["stratified"][0] < 0.1 and stats["ldsampler"][1] > 0.2
+
+
+def test_report_section_without_block_means():
+    """Data of renders cached before the check (no block means): the section says nothing was checked."""
+    data = {"blocks": {("sc", "a", 4): None}, "reference_blocks": {"sc": _ref()}}
+    text = "\n".join(report._bias_section(data, {"scenes": ["sc"]}, ["a"], report.bias_results(data)))
+    assert "No cell could be checked" in text and "Not checked: 1 cells" in text and "| a | 0 | 0 |" in text
+

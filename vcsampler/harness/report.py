@@ -680,8 +680,10 @@ def _bias_section(data, cfg, samplers, results, summary=None) -> list[str]:
             out.append(f"| {k[0]} | {k[1]} | {k[2]} | {r['rel_bias']:+.2%} ± {r['rel_bias_ci']:.2%} | "
                        f"{r['block'][0]}, {r['block'][1]} | {r['block_rel_bias']:+.1%} | {share} | {r['p_holm']:.1e} |")
         out.append("")
-    else:
+    elif any(r is not None for r in results.values()):
         out.append("No cell is biased at this level.\n")
+    else:
+        out.append("No cell could be checked.\n")
     out += ["| sampler | cells checked | biased |", "|---|---|---|"]
     for s in samplers:
         rs = [r for k, r in results.items() if k[1] == s and r is not None]
