@@ -20,7 +20,8 @@ PEERS = tuple(PLUGINS)
 VCSAMPLER_OPTIONS = ("vcsampler:rotations=mask", "vcsampler:pattern=net")
 #: the sampler of the references.  Not ``ldsampler``: on ``dof_motion`` (64 px) it stops converging
 #: (half the MSE between two seeds: 1.2e-4 at 256 spp, 7.4e-5 at 1024; ``multijitter``: 7.9e-6 at
-#: 1024), while ``multijitter`` matches or beats it at 1024 spp on the other three scenes.
+#: 1024) -- it is biased (the harness's bias check, docs/harness.md) -- while ``multijitter`` matches
+#: or beats it at 1024 spp on the other three scenes.
 REFERENCE_SAMPLER = "multijitter"
 
 def parse_entry(spec: str) -> tuple[str, dict]:
