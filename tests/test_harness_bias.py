@@ -108,7 +108,7 @@ def test_heavy_tails_are_floored_by_independent():
     both = bias.check_cells({("s0", "x", 4): quiet, ("s0", "independent", 2): ind}, refs)
     assert not both[("s0", "x", 4)]["biased"] and not both[("s0", "independent", 2)]["biased"]
     # the floor is independent's variance at its nearest count, scaled by the count ratio (1/spp)
-    fl = bias.floors({("s0", "independent", 2): ind}, refs, ("s0", "x", 4))
+    fl = bias.floors(refs["s0"], 4, [(2, ind)])
     assert np.allclose(fl["blocks"], ind.var(axis=0, ddof=1) / 2)
 
 
@@ -125,7 +125,7 @@ def test_heavy_tails_are_floored_by_the_reference_batches():
     assert ref["batch"]["spp"] == 256 and ref["dof"] == 15
     quiet = rng.normal(0, 0.001, (16, G, G))
     quiet[:, 0, 0] -= 0.006
-    fl = bias.floors({}, {"s0": ref}, ("s0", "x", 4))
+    fl = bias.floors(ref, 4)
     assert np.allclose(fl["blocks"], np.maximum(ref["batch"]["blocks"] * 64, (bias.RESOLUTION * ref["blocks"]) ** 2))
     with_floor = bias.cell_test(quiet, ref, fl)
     without = bias.cell_test(quiet, ref)

@@ -192,17 +192,16 @@ def _scaled(var: dict, factor: float) -> dict:
     return {"blocks": var["blocks"] * factor, "whole": var["whole"] * factor}
 
 
-def floors(cells: dict, refs: dict, key) -> dict:
-    """The variance floor of cell ``key`` = (scene, sampler, spp) (the module docstring): per-render
-    variances (:func:`render_variances`), elementwise the largest of the reference's per batch times
-    ``batch spp / spp``, of ``independent``'s on that scene at the count nearest ``spp`` in log scale
-    (``cells`` with :data:`MIN_SEEDS` seeds or more) times ``count / spp``, and of :data:`RESOLUTION`."""
-    scene, _, n = key
-    ref = refs[scene]
+def floors(ref: dict, n: int, independent=()) -> dict:
+    """The variance floor of a cell at ``n`` spp on the scene of :func:`reference_blocks` ``ref`` (the
+    module docstring): per-render variances (:func:`render_variances`), elementwise the largest of the
+    reference's per batch times ``batch spp / n``, of ``independent``'s at the count nearest ``n`` in
+    log scale times ``count / n`` (``independent``: its ``(count, (K, grid, grid) block means)`` on the
+    scene, those with :data:`MIN_SEEDS` seeds or more used), and of :data:`RESOLUTION`."""
     parts = [{"blocks": (RESOLUTION * ref["blocks"]) ** 2, "whole": (RESOLUTION * ref["mean"]) ** 2}]
     if ref["batch"] is not None:
         parts.append(_scaled(ref["batch"], ref["batch"]["spp"] / n))
-    mine = [(c, b) for (s, e, c), b in cells.items() if s == scene and e == FLOOR_SAMPLER and len(b) >= MIN_SEEDS]
+    mine = [(c, b) for c, b in independent if len(b) >= MIN_SEEDS]
     if mine:
         c, b = min(mine, key=lambda cb: (abs(math.log(cb[0] / n)), cb[0]))
         parts.append(_scaled(render_variances(b, ref["weights"]), c / n))
@@ -214,7 +213,12 @@ def check_cells(cells: dict, refs: dict, alpha: float = ALPHA) -> dict:
     ``refs`` ``{scene: reference_blocks(...)}``: each :func:`cell_test`, with the variance floor of
     :func:`floors`, ``p_holm`` (Holm over every tested cell) and ``biased`` (``p_holm < alpha``);
     a cell with too few seeds maps to None."""
-    out = {key: cell_test(b, refs[key[0]], floors(cells, refs, key)) for key, b in cells.items()}
+    independent: dict = {}
+    for (scene, entry, n), b in cells.items():
+        if entry == FLOOR_SAMPLER:
+            independent.setdefault(scene, []).append((n, b))
+    out = {(scene, e, n): cell_test(b, refs[scene], floors(refs[scene], n, independent.get(scene, ())))
+           for (scene, e, n), b in cells.items()}
     tested = [k for k, r in out.items() if r is not None]
     for k, p in zip(tested, holm([out[k]["p"] for k in tested])):
         out[k]["p_holm"] = float(p)
