@@ -5,10 +5,8 @@ every (scene, sampler, sample count) present in both, prints the ratio of the me
 the seeds (B / A) with its 95 % interval (delta method on the log ratio, Welch degrees of freedom:
 :func:`vcsampler.harness.metrics.ratio_ci`; the two runs' renders are independent), then per sampler
 the geometric mean over the cells with an interval from the cells' delta-method variances (log scale,
-cells independent; before, each cell's standard error was backed out of its Student-t interval with
-1.96, which made the pooled interval slightly too wide).  For a change of code whose renders are new
-draws of the same distribution (another hash, another seed map) the intervals say how far the runs'
-seeds can move the means.  The code
+cells independent).  For a change of code whose renders are new draws of the same distribution
+(another hash, another seed map) the intervals say how far the runs' seeds can move the means.  The code
 versions are told apart by the ``code`` column, so run each version into a folder of its own:
 
     vcsampler eval -o out/A --scene scenes/heldout/fog.xml --size 64 --spp 4,16 --seeds 24 ...
@@ -57,16 +55,16 @@ def compare(a: dict, b: dict, samplers=None) -> tuple[list, dict]:
     """Per-cell ``(key, ratio, low, high)`` of B over A, and per sampler ``(geomean, low, high, cells)``:
     the mean of the cells' log ratios with the normal interval of its standard error, from each cell's
     delta-method variance (:func:`vcsampler.harness.metrics.log_ratio`)."""
-    from vcsampler.harness.metrics import log_ratio, ratio_ci
+    from vcsampler.harness.metrics import log_ratio, log_ratio_interval
     rows, logs = [], defaultdict(list)
     for key in sorted(set(a) & set(b)):
         if samplers and key[1] not in samplers:
             continue
-        r, lo, hi = ratio_ci(b[key], a[key])
+        lr, var, dof = log_ratio(b[key], a[key])
+        r, lo, hi = log_ratio_interval(lr, var, dof)
         if not (r > 0 and lo > 0):
             continue
         rows.append((key, r, lo, hi))
-        lr, var, _ = log_ratio(b[key], a[key])
         logs[key[1]].append((lr, math.sqrt(var)))
     summary = {}
     for name, v in logs.items():

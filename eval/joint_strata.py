@@ -48,7 +48,7 @@ def draws(name: str, spp: int) -> np.ndarray:
 def main(argv=None) -> int:
     from vcsampler.validation import arg_int_list
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--spp", type=arg_int_list(2, 1024), default="4,16", help="comma-separated sample counts")
+    ap.add_argument("--spp", type=arg_int_list(2, 4096), default="4,16", help="comma-separated sample counts")
     args = ap.parse_args(argv)
     import mitsuba as mi
 

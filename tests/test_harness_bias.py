@@ -29,15 +29,17 @@ def test_block_means_and_weights():
 def test_reference_variance_from_batches():
     rng = np.random.default_rng(1)
     batches = 0.5 + 0.1 * rng.standard_normal((4, 16, 16, 3))
-    ref = bias.reference_blocks(batches.mean(axis=0), batches, batch_spp=16)
+    ref = bias.reference_blocks(batches.mean(axis=0), list(batches), batch_spp=16)
     from vcsampler.harness import metrics
     bm = np.stack([bias.block_means(metrics.luminance(x)) for x in batches])
     assert np.allclose(ref["var"], bm.var(axis=0, ddof=1) / 4) and ref["dof"] == 3
     assert math.isclose(ref["var_mean"], bm.mean(axis=(1, 2)).var(ddof=1) / 4)
     user = bias.reference_blocks(batches.mean(axis=0))  # a user's file: no error known
     assert user["var"] is None and user["var_mean"] == 0 and user["dof"] == math.inf
-    with pytest.raises(ValueError, match="batches"):
+    with pytest.raises(ValueError, match="at least 2"):
         bias.reference_blocks(batches.mean(axis=0), batches[:1], batch_spp=16)
+    with pytest.raises(ValueError, match="size"):
+        bias.reference_blocks(batches.mean(axis=0), [batches[0], batches[1, :8]], batch_spp=16)
 
 
 def _cells(rng, n, k=16, sd=0.05, shift=None):
@@ -54,7 +56,7 @@ def test_unbiased_cells_pass_and_a_biased_one_is_found():
     false flag is below 1 % by Holm, so a fixed seed passing is not luck); a cell whose whole image is
     off by 12 standard errors of the image mean (1.5 of one block's: no block test sees it) is found
     through the image mean.  With 16 renders, Holm over 201 cells and Bonferroni over 65 tests ask
-    for |t| above ~10 (Student's t with 15 degrees of freedom at p ~ 8e-7): 12 passes, 6 would not."""
+    for |t| above 8.1 (Student's t with 15 degrees of freedom at p = 0.01 / 201 / 65): 12 passes, 6 would not."""
     rng = np.random.default_rng(20261225)
     refs = {f"s{i}": _ref(seed=i) for i in range(4)}
     out = bias.check_cells(_cells(rng, 200), refs)
@@ -67,10 +69,24 @@ def test_unbiased_cells_pass_and_a_biased_one_is_found():
     assert flagged == [("s0", "smp_biased", 4)]
     r = out[flagged[0]]
     assert abs(r["rel_bias"] - shift / refs["s0"]["mean"]) < 3 * r["rel_bias_ci"] / 1.96
-    # its squared bias, less the noise of the block means (E m^2 = b^2 + v, v = sd^2 / 16 = b^2 / 2.25 here):
-    # averaged over 64 blocks, within 30 % (the estimate's sd is ~10 %)
-    assert abs(r["bias_sq"] / shift ** 2 - 1) < 0.3
     assert all(out[k]["bias_sq"] < 0.5 * shift ** 2 for k in out if k != flagged[0])
+
+
+def test_the_squared_bias_is_estimated_without_bias():
+    """``bias_sq``: the blocks' squared means less their noise, averaged, then floored at 0.  A bias of 5
+    standard errors of a block mean in every block (b^2 = 25 v): each block's m^2 - v has sd
+    sqrt(2 v^2 + 4 b^2 v) ~ 10 v, over 64 blocks ~ 1.3 v, 5 % of b^2 -- within 20 % (4 sd); an unbiased cell
+    reads 0 within ~0.18 v per block on average, i.e. below 0.3 v (the floor at 0 comes last, so noise
+    does not pile up)."""
+    rng = np.random.default_rng(8)
+    refs = {"s0": _ref()}
+    sd, k = 0.05, 16
+    v = sd ** 2 / k
+    b = 5 * math.sqrt(v)
+    biased = bias.cell_test(rng.normal(b, sd, (k, G, G)), refs["s0"], spp=4)
+    assert abs(biased["bias_sq"] / b ** 2 - 1) < 0.2
+    zero = [bias.cell_test(rng.normal(0, sd, (k, G, G)), refs["s0"], spp=4)["bias_sq"] for _ in range(20)]
+    assert np.mean(zero) < 0.3 * v
 
 
 def test_a_local_bias_is_found_in_its_block():
@@ -126,20 +142,41 @@ def test_heavy_tails_are_floored_by_the_reference_batches():
     quiet = rng.normal(0, 0.001, (16, G, G))
     quiet[:, 0, 0] -= 0.006
     fl = bias.floors(ref, 4)
-    assert np.allclose(fl["blocks"], np.maximum(ref["batch"]["blocks"] * 64, (bias.RESOLUTION * ref["blocks"]) ** 2))
-    with_floor = bias.cell_test(quiet, ref, fl)
-    without = bias.cell_test(quiet, ref)
+    assert np.allclose(fl["blocks"], ref["batch"]["blocks"] * 64) and bias.floors(bias.reference_blocks(
+        batches.mean(axis=0)), 4) is None  # no batches, no independent: no floor
+    with_floor = bias.cell_test(quiet, ref, fl, spp=4)
+    without = bias.cell_test(quiet, ref, spp=4)
     assert with_floor["p"] > 0.05 and without["p"] < 1e-6 and without["block"] == (0, 0)
     with pytest.raises(ValueError, match="batch_spp"):
         bias.reference_blocks(batches.mean(axis=0), batches)
 
 
 def test_blocks_without_noise_are_not_bias():
-    """A background every render and the reference give exactly (but for float rounding): no variance
-    anywhere, a mean error of 1e-7 relative -- not a bias (the resolution floor)."""
-    ref = _ref()
-    x = np.full((16, G, G), 1e-7 * 0.5)
-    assert not bias.check_cells({("s0", "a", 4): x}, {"s0": ref})[("s0", "a", 4)]["biased"]
+    """A background every render gives exactly and the reference's float sums miss by 1.4e-5 relative
+    (measured on 1024-sample batches): no variance anywhere, but no bias either, however many seeds --
+    the rounding is a floor on the mean's error, not on a render's.  A real 1e-3 offset in such a block
+    is found."""
+    rng = np.random.default_rng(9)
+    batches = np.full((4, 64, 64, 3), 0.5)
+    batches[:, 32:] += 1e-3 * rng.standard_normal((4, 32, 64, 3))  # noise in the lower half only
+    ref = bias.reference_blocks(batches.mean(axis=0), list(batches), batch_spp=1024)
+    assert bias.resolution(ref, 4) == bias.RESOLUTION == bias.resolution(_ref(), 4)  # 1028 * 2^-24 < 1e-4
+    big = bias.reference_blocks(batches.mean(axis=0), list(batches), batch_spp=16384)
+    assert math.isclose(bias.resolution(big, 16), 16400 * bias.FLOAT_EPS)  # 1e-3: sums of 16384 samples
+    for k in (16, 1024):
+        x = np.zeros((k, G, G))
+        x[:, 4:] = rng.normal(0, 1e-3 / 16, (k, 4, G))
+        x[:, :4] = -1.4e-5 * 0.5
+        r = bias.cell_test(x, ref, bias.floors(ref, 4), spp=4)
+        assert r["p"] == 1.0, (k, r)
+        x[:, :4] = -1e-3 * 0.5  # 0.1 %: ten times the rounding floor
+        assert bias.cell_test(x, ref, bias.floors(ref, 4), spp=4)["p"] < 1e-6
+
+
+def test_values_that_are_not_finite_are_not_checked():
+    x = np.zeros((8, G, G))
+    x[3, 2, 2] = np.nan
+    assert bias.check_cells({("s0", "a", 4): x}, {"s0": _ref()}) == {("s0", "a", 4): None}
 
 
 def test_too_few_seeds_are_not_checked():

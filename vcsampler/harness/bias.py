@@ -15,13 +15,14 @@ The test.  Every render of a cell -- one (scene, sampler entry, sample count) --
 draw of the sampler's estimator (each seed a new randomisation), and the reference ``R`` is the mean
 of ``B`` independent batches.  For the signed luminance error ``e = Y(render) - Y(R)`` averaged over
 each of ``GRID x GRID`` blocks of the image (:func:`block_means`) and over the whole image, the mean
-over the ``K`` seeds has expectation ``bias - (R - truth)`` and variance ``s^2 / K + v_R``, ``s^2``
-the sample variance over the seeds and ``v_R`` that of the reference's block mean over its batches
-divided by ``B`` (:func:`reference_blocks`).  Each of the ``GRID^2 + 1`` means gets Welch's t test
-(Welch-Satterthwaite degrees of freedom) of expectation 0; the cell's p-value is the smallest of
-them times their number (Bonferroni, valid whatever the blocks' dependence), and the cells of a
-run are corrected together by Holm's (1979) step-down method (:func:`check_cells`): a cell is *biased*
-when its corrected p-value is below :data:`ALPHA` (family-wise, over the whole report).  Blocks catch
+over the ``K`` seeds has, over the renders and the reference's batches together, expectation ``bias``
+and variance ``s^2 / K + v_R``, ``s^2`` the sample variance over the seeds and ``v_R`` that of the
+reference's block mean over its batches divided by ``B`` (:func:`reference_blocks`).  Each of the
+``GRID^2 + 1`` means gets Welch's t test (Welch-Satterthwaite degrees of freedom) of expectation 0;
+the cell's p-value is the smallest of them times their number (Bonferroni, valid whatever the
+blocks' dependence), and the cells of a run are corrected together by Holm's (1979) step-down method
+(:func:`check_cells`): a cell is *biased* when its corrected p-value is below :data:`ALPHA`
+(family-wise, over the whole report).  Blocks catch
 a bias that changes sign over the image, the whole image one too small for any block.  (Mitsuba's own
 samplers alias seeds ``k`` and ``k + spp`` -- docs/check.md -- so their renders are not quite
 independent; docs/harness.md shows that the flags stand with seeds that do not alias.)
@@ -35,10 +36,12 @@ block mean is taken as at least (:func:`floors`)
   samples, thousands in all, so the tail is drawn) times ``m / n`` at ``n`` spp -- what a render of
   ``n`` samples carries of that tail, which stratification does not remove;
 * ``independent``'s at the count nearest ``n`` on the same scene (when the run has it), times its
-  count over ``n``;
-* and :data:`RESOLUTION` times the reference's mean there, squared: a block without noise (a
-  background every sampler renders exactly) differs from the reference by float rounding only
-  (single-precision sums of a reference's thousands of samples).
+  count over ``n``.
+
+And the variance of each mean gets the float rounding of :func:`resolution` (``(m + n) 2^-24``
+relative, at least :data:`RESOLUTION`), squared, as an error that more seeds do not shrink: a block
+without noise (a background every sampler renders exactly) differs from the reference by the
+single-precision sums of its samples only.
 
 A floor makes the test conservative for a sampler whose variance is really lower; a bias is found
 where it exceeds the noise of the floors.  A user's reference file has no batches: its error is taken
@@ -65,10 +68,10 @@ ALPHA = 0.01
 MIN_SEEDS = 3
 #: the sampler whose variance is a floor of every cell's (:func:`floors`)
 FLOOR_SAMPLER = "independent"
-#: the smallest relative standard error of a mean (:func:`floors`): Mitsuba's film sums a pixel's samples
-#: in single precision, so a pixel every sample of which has one value differs from it by ~1e-5
-#: relative after a thousand samples (measured: 1.4e-5 on a constant background of 1024-sample batches)
+#: the smallest relative standard error of a cell's mean error (:func:`resolution`)
 RESOLUTION = 1e-4
+#: the spacing of single-precision floats near 1 (relative)
+FLOAT_EPS = 2.0 ** -24
 
 
 def _edges(n: int, grid: int) -> np.ndarray:
@@ -92,93 +95,105 @@ def block_weights(shape, grid: int = GRID) -> np.ndarray:
     return np.outer(np.diff(_edges(shape[0], grid)), np.diff(_edges(shape[1], grid))).astype(np.float64)
 
 
-def reference_blocks(reference, batches=None, batch_spp: int | None = None, grid: int = GRID) -> dict:
-    """What the check needs of a reference: its luminance's block means, their pixel counts
-    (``weights``, :func:`block_weights`) and its image mean, and, from its ``batches`` (B, H, W, 3)
-    -- the independent renders of ``batch_spp`` samples it is the mean of; None for a user's file --
-    the variance of its block and image means (``var``, ``var_mean``: over the batches, divided by
-    ``B``), their degrees of freedom ``B - 1`` and the per-render variances of one batch
-    (``batch``: :func:`render_variances`, with ``spp``)."""
-    y = metrics.luminance(reference)
-    w = block_weights(y.shape, grid)
-    out = {"blocks": block_means(y, grid), "weights": w, "mean": float(y.mean()), "var": None, "var_mean": 0.0,
-           "dof": math.inf, "batch": None}
-    if batches is not None:
-        b = np.asarray(batches, dtype=np.float64)
-        if b.ndim != 4 or b.shape[0] < 2 or b.shape[1:3] != y.shape:
-            raise ValueError(f"batches must be (B >= 2, H, W, 3) of the reference's size, got {b.shape}")
-        if not isinstance(batch_spp, int) or batch_spp < 1:
-            raise ValueError(f"batch_spp must be the batches' sample count (an integer >= 1), got {batch_spp!r}")
-        per = render_variances(np.stack([block_means(metrics.luminance(x), grid) for x in b]), w)
-        out.update(var=per["blocks"] / b.shape[0], var_mean=per["whole"] / b.shape[0], dof=float(b.shape[0] - 1),
-                   batch={**per, "spp": batch_spp})
-    return out
-
-
-def welch_dof(var_a, dof_a, var_b, dof_b):
-    """Welch-Satterthwaite degrees of freedom of the sum of two independent variance estimates ``var_a``,
-    ``var_b`` with ``dof_a``, ``dof_b`` degrees of freedom (``dof_b`` infinite: ``var_b`` exact); arrays
-    broadcast; ``dof_a`` where both variances are 0."""
-    va, vb = np.asarray(var_a, dtype=np.float64), np.asarray(var_b, dtype=np.float64)
-    den = va ** 2 / dof_a + (vb ** 2 / dof_b if math.isfinite(dof_b) else 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(den > 0, (va + vb) ** 2 / np.where(den > 0, den, 1.0), float(dof_a))
-
-
-def welch_p(mean, var_a, dof_a, var_b, dof_b):
-    """Two-sided p-value of ``mean`` against 0 with variance ``var_a + var_b`` (the variances of two
-    independent means, :func:`welch_dof`); arrays broadcast.  A mean of variance 0 has p 1 when it is
-    0, else 0."""
-    from scipy import stats
-    m = np.asarray(mean, dtype=np.float64)
-    v = np.asarray(var_a, dtype=np.float64) + np.asarray(var_b, dtype=np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.abs(m) / np.sqrt(v)
-        return np.where(v > 0, 2.0 * stats.t.sf(t, welch_dof(var_a, dof_a, var_b, dof_b)),
-                        np.where(m == 0, 1.0, 0.0))
+def _image_means(blocks, weights) -> np.ndarray:
+    """The image means of (K, grid, grid) block means."""
+    return (np.asarray(blocks, dtype=np.float64) * weights).sum(axis=(1, 2)) / weights.sum()
 
 
 def render_variances(blocks, weights) -> dict:
     """Per-render sample variances over the seeds of ``blocks`` (K, grid, grid): of each block mean
     (``blocks``) and of the image mean (``whole``), weights :func:`block_weights`."""
     x = np.asarray(blocks, dtype=np.float64)
-    whole = (x * weights).sum(axis=(1, 2)) / weights.sum()
-    return {"blocks": x.var(axis=0, ddof=1), "whole": float(whole.var(ddof=1))}
+    return {"blocks": x.var(axis=0, ddof=1), "whole": float(_image_means(x, weights).var(ddof=1))}
 
 
-def cell_test(blocks, ref: dict, floor: dict | None = None) -> dict | None:
-    """The test of one cell from the ``(K, grid, grid)`` block means of its renders' errors and its
-    scene's :func:`reference_blocks` ``ref``.  None with fewer than :data:`MIN_SEEDS` renders.
+def reference_blocks(reference, batches=None, batch_spp: int | None = None, grid: int = GRID) -> dict:
+    """What the check needs of a reference: its luminance's block means, their pixel counts
+    (``weights``, :func:`block_weights`) and its image mean, and, from its ``batches`` -- the ``B``
+    independent (H, W, 3) renders of ``batch_spp`` samples it is the mean of, read one at a time; None
+    for a user's file -- the variance of its block and image means (``var``, ``var_mean``: over the
+    batches, divided by ``B``), their degrees of freedom ``B - 1`` and the per-render variances of one
+    batch (``batch``: :func:`render_variances`, with ``spp``)."""
+    y = metrics.luminance(reference)
+    w = block_weights(y.shape, grid)
+    out = {"blocks": block_means(y, grid), "weights": w, "mean": float(y.mean()), "var": None, "var_mean": 0.0,
+           "dof": math.inf, "batch": None}
+    if batches is None:
+        return out
+    if not isinstance(batch_spp, int) or batch_spp < 1:
+        raise ValueError(f"batch_spp must be the batches' sample count (an integer >= 1), got {batch_spp!r}")
+    bm = []
+    for x in batches:
+        yb = metrics.luminance(x)
+        if yb.shape != y.shape:
+            raise ValueError(f"batches must be renders of the reference's size {y.shape}, got {yb.shape}")
+        bm.append(block_means(yb, grid))
+    if len(bm) < 2:
+        raise ValueError(f"batches must hold at least 2 renders (for a variance), got {len(bm)}")
+    per = render_variances(np.stack(bm), w)
+    out.update(var=per["blocks"] / len(bm), var_mean=per["whole"] / len(bm), dof=float(len(bm) - 1),
+               batch={**per, "spp": batch_spp})
+    return out
+
+
+def resolution(ref: dict, spp: int) -> float:
+    """The relative standard error below which no mean error of a cell at ``spp`` is read: Mitsuba's film
+    sums a pixel's samples in single precision, so a pixel every sample of which has one value comes out
+    off by up to ``samples * FLOAT_EPS`` relative (measured: 1.4e-5 on a constant background of 1024-sample
+    batches), in the reference's batches and in the render alike; at least :data:`RESOLUTION`."""
+    m = ref["batch"]["spp"] if ref["batch"] is not None else 0
+    return max(RESOLUTION, (m + spp) * FLOAT_EPS)
+
+
+def welch_p(mean, *terms):
+    """Two-sided p-value of ``mean`` against 0 whose variance is the sum of the independent ``terms``,
+    ``(variance, degrees of freedom)`` pairs (:func:`metrics.welch_dof`); arrays broadcast.  A mean of
+    variance 0 has p 1 when it is 0, else 0."""
+    from scipy import stats
+    m = np.asarray(mean, dtype=np.float64)
+    v = sum(np.asarray(var, dtype=np.float64) for var, _ in terms)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.abs(m) / np.sqrt(v)
+        return np.where(v > 0, 2.0 * stats.t.sf(t, metrics.welch_dof(*terms)), np.where(m == 0, 1.0, 0.0))
+
+
+def cell_test(blocks, ref: dict, floor: dict | None = None, spp: int = 1) -> dict | None:
+    """The test of one cell at ``spp`` from the ``(K, grid, grid)`` block means of its renders' errors and
+    its scene's :func:`reference_blocks` ``ref``.  None with fewer than :data:`MIN_SEEDS` renders or a
+    value that is not finite.
 
     ``floor``: per-render variances (:func:`render_variances`) below which the cell's own are not
     taken (:func:`floors` in :func:`check_cells`), so that a cell whose seeds missed the rare large
-    samples of a heavy-tailed error does not pass for biased.
+    samples of a heavy-tailed error does not pass for biased.  The variance of each mean also gets the
+    float rounding of :func:`resolution`, squared, as an error known exactly.
 
     Returns ``p`` (Bonferroni over the image mean and the blocks), ``rel_bias`` (the mean error of the
     image over the reference's mean luminance) with ``rel_bias_ci`` (the half-width of its 95 % Welch
     interval, from the cell's own variance), ``block`` (row, column of the block with the smallest p),
     its ``block_rel_bias`` (over the reference's mean there), ``bias_sq`` (the pixel mean of the
-    squared bias of the block means, each less its noise, floored at 0: what the bias adds to the MSE,
-    counting its variation between blocks but not inside them -- a lower bound), and ``seeds``."""
+    squared bias of the block means, estimated without bias -- each squared mean less its noise, ``E m^2
+    = b^2 + v`` -- and floored at 0: what the bias adds to the MSE, counting its variation between blocks
+    but not inside them, which only adds), and ``seeds``."""
     from scipy import stats
     x = np.asarray(blocks, dtype=np.float64)
     k = x.shape[0]
-    if k < MIN_SEEDS:
+    if k < MIN_SEEDS or not np.isfinite(x).all():
         return None
     w = ref["weights"]
-    whole = (x * w).sum(axis=(1, 2)) / w.sum()
+    whole = _image_means(x, w)
     own = render_variances(x, w)
     vb, vw = own["blocks"], own["whole"]
     if floor is not None:
         vb, vw = np.maximum(vb, floor["blocks"]), max(vw, floor["whole"])
     vr = ref["var"] if ref["var"] is not None else np.zeros(x.shape[1:])
-    pb = welch_p(x.mean(axis=0), vb / k, k - 1, vr, ref["dof"])
-    pg = float(welch_p(whole.mean(), vw / k, k - 1, ref["var_mean"], ref["dof"]))
+    res = resolution(ref, spp)
+    pb = welch_p(x.mean(axis=0), (vb / k, k - 1), (vr, ref["dof"]), ((res * ref["blocks"]) ** 2, math.inf))
+    pg = float(welch_p(whole.mean(), (vw / k, k - 1), (ref["var_mean"], ref["dof"]),
+                       ((res * ref["mean"]) ** 2, math.inf)))
     i = np.unravel_index(int(np.argmin(pb)), pb.shape)
-    # the squared bias of the block means, less what their noise adds to a squared mean (E m^2 = b^2 + v)
-    bias_sq = float((np.maximum(0.0, x.mean(axis=0) ** 2 - own["blocks"] / k - vr) * w).sum() / w.sum())
+    bias_sq = max(0.0, float(((x.mean(axis=0) ** 2 - own["blocks"] / k - vr) * w).sum() / w.sum()))
     va = own["whole"] / k
-    dof = float(welch_dof(va, k - 1, ref["var_mean"], ref["dof"]))
+    dof = float(metrics.welch_dof((va, k - 1), (ref["var_mean"], ref["dof"])))
     half = float(stats.t.ppf(0.975, dof)) * math.sqrt(va + ref["var_mean"])
     scale, bscale = ref["mean"], ref["blocks"][i]
     return {"p": min(1.0, (pb.size + 1) * min(float(pb.min()), pg)),
@@ -192,19 +207,21 @@ def _scaled(var: dict, factor: float) -> dict:
     return {"blocks": var["blocks"] * factor, "whole": var["whole"] * factor}
 
 
-def floors(ref: dict, n: int, independent=()) -> dict:
+def floors(ref: dict, n: int, independent=()) -> dict | None:
     """The variance floor of a cell at ``n`` spp on the scene of :func:`reference_blocks` ``ref`` (the
-    module docstring): per-render variances (:func:`render_variances`), elementwise the largest of the
-    reference's per batch times ``batch spp / n``, of ``independent``'s at the count nearest ``n`` in
+    module docstring): per-render variances (:func:`render_variances`), elementwise the larger of the
+    reference's per batch times ``batch spp / n`` and of ``independent``'s at the count nearest ``n`` in
     log scale times ``count / n`` (``independent``: its ``(count, (K, grid, grid) block means)`` on the
-    scene, those with :data:`MIN_SEEDS` seeds or more used), and of :data:`RESOLUTION`."""
-    parts = [{"blocks": (RESOLUTION * ref["blocks"]) ** 2, "whole": (RESOLUTION * ref["mean"]) ** 2}]
+    scene, those with :data:`MIN_SEEDS` seeds or more and finite values used); None without either."""
+    parts = []
     if ref["batch"] is not None:
         parts.append(_scaled(ref["batch"], ref["batch"]["spp"] / n))
-    mine = [(c, b) for c, b in independent if len(b) >= MIN_SEEDS]
+    mine = [(c, b) for c, b in independent if len(b) >= MIN_SEEDS and np.isfinite(b).all()]
     if mine:
         c, b = min(mine, key=lambda cb: (abs(math.log(cb[0] / n)), cb[0]))
         parts.append(_scaled(render_variances(b, ref["weights"]), c / n))
+    if not parts:
+        return None
     return {"blocks": np.maximum.reduce([p["blocks"] for p in parts]), "whole": max(p["whole"] for p in parts)}
 
 
@@ -212,12 +229,12 @@ def check_cells(cells: dict, refs: dict, alpha: float = ALPHA) -> dict:
     """``{cell: result}`` for ``cells`` ``{(scene, sampler, spp): (K, grid, grid) block means}`` and
     ``refs`` ``{scene: reference_blocks(...)}``: each :func:`cell_test`, with the variance floor of
     :func:`floors`, ``p_holm`` (Holm over every tested cell) and ``biased`` (``p_holm < alpha``);
-    a cell with too few seeds maps to None."""
+    a cell with too few seeds or a value that is not finite maps to None."""
     independent: dict = {}
     for (scene, entry, n), b in cells.items():
         if entry == FLOOR_SAMPLER:
             independent.setdefault(scene, []).append((n, b))
-    out = {(scene, e, n): cell_test(b, refs[scene], floors(refs[scene], n, independent.get(scene, ())))
+    out = {(scene, e, n): cell_test(b, refs[scene], floors(refs[scene], n, independent.get(scene, ())), n)
            for (scene, e, n), b in cells.items()}
     tested = [k for k, r in out.items() if r is not None]
     for k, p in zip(tested, holm([out[k]["p"] for k in tested])):

@@ -23,7 +23,8 @@ Measures:
   (bins whose indices are multiples of ``W/p`` and ``H/p``, DC excluded) over the mean power off
   it: 1 for error without a ``p``-periodic component, > 1 when a tiled mask shows through.
 * :func:`loglog_slope`, :func:`mean_ci` -- convergence slope and t-based confidence intervals;
-  :func:`log_ratio`, :func:`ratio_ci` -- the ratio of two independent means with its variance and interval.
+  :func:`log_ratio`, :func:`ratio_ci` -- the ratio of two independent means with its variance and interval;
+  :func:`welch_dof` -- Welch-Satterthwaite degrees of freedom.
 """
 from __future__ import annotations
 
@@ -206,11 +207,22 @@ def mean_ci(values, level: float = 0.95) -> tuple[float, float]:
     return float(v.mean()), t * float(v.std(ddof=1)) / math.sqrt(v.size)
 
 
+def welch_dof(*terms):
+    """Welch-Satterthwaite degrees of freedom of a sum of independent variance estimates, given as
+    ``(variance, degrees of freedom)`` pairs (an infinite count: a variance known exactly):
+    ``(sum v)^2 / sum(v^2 / dof)``; arrays broadcast; infinite where every variance with finite degrees
+    of freedom is 0."""
+    total = sum(np.asarray(v, dtype=np.float64) for v, _ in terms)
+    den = sum(np.asarray(v, dtype=np.float64) ** 2 / d for v, d in terms if math.isfinite(d))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(np.asarray(den) > 0, total ** 2 / np.where(np.asarray(den) > 0, den, 1.0), math.inf)
+
+
 def log_ratio(a, b) -> tuple[float, float, float]:
     """``(log(mean(a) / mean(b)), var, dof)``: the log ratio of the means of two independent samples, its
-    variance by the delta method, ``s_a^2 / (n_a mean_a^2) + s_b^2 / (n_b mean_b^2)``, and Welch-Satterthwaite
-    degrees of freedom (infinite when the variance is 0).  NaN when either sample has fewer than two
-    finite values or a mean that is not positive."""
+    variance by the delta method, ``s_a^2 / (n_a mean_a^2) + s_b^2 / (n_b mean_b^2)``, and
+    :func:`welch_dof`.  NaN when either sample has fewer than two finite values or a mean that is not
+    positive."""
     x = np.asarray(a, dtype=np.float64)
     y = np.asarray(b, dtype=np.float64)
     x, y = x[np.isfinite(x)], y[np.isfinite(y)]
@@ -218,25 +230,26 @@ def log_ratio(a, b) -> tuple[float, float, float]:
         return (float("nan"),) * 3
     va = x.var(ddof=1) / (x.size * x.mean() ** 2)
     vb = y.var(ddof=1) / (y.size * y.mean() ** 2)
-    if va + vb == 0:
-        return math.log(x.mean() / y.mean()), 0.0, math.inf
-    df = (va + vb) ** 2 / (va ** 2 / (x.size - 1) + vb ** 2 / (y.size - 1))
-    return math.log(x.mean() / y.mean()), float(va + vb), float(df)
+    return math.log(x.mean() / y.mean()), float(va + vb), float(welch_dof((va, x.size - 1), (vb, y.size - 1)))
 
 
-def ratio_ci(a, b, level: float = 0.95) -> tuple[float, float, float]:
-    """``(mean(a) / mean(b), low, high)``: the ratio of the means of two independent samples and its
-    two-sided ``level`` interval, Student's t on :func:`log_ratio` (delta method, Welch-Satterthwaite
-    degrees of freedom).  NaN when either sample has fewer than two values or a mean that is not positive."""
-    lr, var, df = log_ratio(a, b)
+def log_ratio_interval(lr: float, var: float, dof: float, level: float = 0.95) -> tuple[float, float, float]:
+    """``(ratio, low, high)`` of a :func:`log_ratio` result: Student's t interval on the log scale."""
     if not math.isfinite(lr):
         return (float("nan"),) * 3
     r = math.exp(lr)
     if var == 0:
         return r, r, r
     from scipy import stats
-    half = float(stats.t.ppf(0.5 + level / 2, df)) * math.sqrt(var)
+    half = float(stats.t.ppf(0.5 + level / 2, dof)) * math.sqrt(var)
     return r, r * math.exp(-half), r * math.exp(half)
+
+
+def ratio_ci(a, b, level: float = 0.95) -> tuple[float, float, float]:
+    """``(mean(a) / mean(b), low, high)``: the ratio of the means of two independent samples and its
+    two-sided ``level`` interval, Student's t on :func:`log_ratio` (delta method, Welch-Satterthwaite
+    degrees of freedom).  NaN when either sample has fewer than two values or a mean that is not positive."""
+    return log_ratio_interval(*log_ratio(a, b), level=level)
 
 
 def measure(render, reference, sigmas=(1.0, 2.0), periods=()) -> dict:

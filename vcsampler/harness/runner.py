@@ -176,15 +176,20 @@ def save_render(path: Path, record: dict, spectrum: np.ndarray, image: np.ndarra
     atomic_write(path, write)
 
 
-def load_render(path, blocks: bool = False):
-    """``(record, spectrum, image or None)`` of a render stored by :func:`save_render`, and with
-    ``blocks`` its error's block means as a fourth item (None for a render cached before they were kept)."""
+def read_render(path) -> dict:
+    """Everything :func:`save_render` stored: ``record``, ``spectrum``, ``image`` and ``blocks`` (None
+    where not kept: the image of a render that is not a crop, the block means of one cached before
+    they were)."""
     with np.load(path, allow_pickle=False) as z:
-        rec = json.loads(str(z["record"]))
-        spec = np.array(z["spectrum"])
-        img = np.array(z["image"], dtype=np.float32) if "image" in z.files else None
-        blk = np.array(z["blocks"]) if blocks and "blocks" in z.files else None
-    return (rec, spec, img, blk) if blocks else (rec, spec, img)
+        return {"record": json.loads(str(z["record"])), "spectrum": np.array(z["spectrum"]),
+                "image": np.array(z["image"], dtype=np.float32) if "image" in z.files else None,
+                "blocks": np.array(z["blocks"]) if "blocks" in z.files else None}
+
+
+def load_render(path) -> tuple[dict, np.ndarray, np.ndarray | None]:
+    """``(record, spectrum, image or None)`` of a render stored by :func:`save_render`."""
+    r = read_render(path)
+    return r["record"], r["spectrum"], r["image"]
 
 
 # --------------------------------------------------------------------------------------------------
@@ -497,13 +502,14 @@ def collect(cfg: EvalConfig, tasks: list[dict] | None = None, srcs=None) -> dict
         errs = []
         for seed in range(cfg.seeds):
             p = render_path(cfg.cache, t["source"].key, t["ref"], t["entry"], t["tag"], t["dn"], t["spp"], seed)
-            rec, spec, img, blk = load_render(p, blocks=True)
+            r = read_render(p)
+            rec = r["record"]
             rec["spp_requested"] = t["requested"]
             records.append(rec)
-            spectra.setdefault(cell, []).append(spec)
-            errs.append(None if rec.get("nonfinite_pixels") else blk)
-            if img is not None:
-                images[cell] = img
+            spectra.setdefault(cell, []).append(r["spectrum"])
+            errs.append(None if rec.get("nonfinite_pixels") else r["blocks"])
+            if r["image"] is not None:
+                images[cell] = r["image"]
         # the bias check's input: every seed's block means (None: a render cached before they were kept,
         # or one with NaN pixels -- the cell is not checked)
         blocks[cell] = np.stack(errs) if all(b is not None for b in errs) else None
@@ -529,5 +535,6 @@ def _reference_blocks(cache, src, key: str, reference) -> dict | None:
         return None
     n = meta.get("batches") if meta.get("mse_estimate") is not None else None
     paths = [references.batch_path(cache, src.key, key, b) for b in range(n or 0)]
-    batches = [references.read_exr(p)[0] for p in paths] if n and all(p.exists() for p in paths) else None
-    return bias.reference_blocks(img, batches, meta.get("spp_per_batch") if batches else None)
+    if not (n and all(p.exists() for p in paths)):
+        return bias.reference_blocks(img)
+    return bias.reference_blocks(img, (references.read_exr(p)[0] for p in paths), meta.get("spp_per_batch"))
