@@ -239,3 +239,17 @@ def test_report_section_without_block_means():
     text = "\n".join(report._bias_section(data, {"scenes": ["sc"]}, ["a"], report.bias_results(data)))
     assert "No cell could be checked" in text and "Not checked: 1 cells" in text and "| a | 0 | 0 |" in text
 
+
+
+def test_bias_vs_independent_script(mi_variant, eval_script, capsys):
+    """eval/bias_vs_independent.py on a tiny film: independent against itself reads z = 0 exactly, and
+    an unbiased sampler's mean z^2 is near 1 (16 x 16 pixels, 16 seeds: within [0.5, 2])."""
+    from pathlib import Path
+    mod = eval_script("bias_vs_independent")
+    scene = Path(__file__).resolve().parents[1] / "scenes" / "heldout" / "two_lamps.xml"
+    assert mod.main(["--scene", str(scene), "--size", "16", "--spp", "2", "--seeds", "16",
+                     "--samplers", "independent,vcsampler"]) == 0
+    rows = {ln.split("|")[1].strip(): ln.split("|")[2:5] for ln in capsys.readouterr().out.splitlines()
+            if ln.startswith("| independent") or ln.startswith("| vcsampler")}
+    assert float(rows["independent"][0]) == 0.0 and rows["independent"][1].strip().startswith("0.0")
+    assert 0.5 <= float(rows["vcsampler"][0]) <= 2.0
