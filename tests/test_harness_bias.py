@@ -253,3 +253,13 @@ def test_bias_vs_independent_script(mi_variant, eval_script, capsys):
             if ln.startswith("| independent") or ln.startswith("| vcsampler")}
     assert float(rows["independent"][0]) == 0.0 and rows["independent"][1].strip().startswith("0.0")
     assert 0.5 <= float(rows["vcsampler"][0]) <= 2.0
+
+
+def test_the_command_line_names_the_biased_samplers():
+    from vcsampler.cli.evaluate import bias_line
+    ok = {"p": 1.0, "biased": False}
+    bad = {"p": 0.0, "biased": True}
+    assert bias_line({}) == "bias check: no cell could be checked"
+    assert bias_line({("s", "a", 4): ok, ("s", "b", 4): None}) == "bias check: no biased cell among 1"
+    line = bias_line({("s", "a", 4): ok, ("s", "b", 4): bad, ("t", "b", 16): bad, ("s", "c", 1): bad})
+    assert line.startswith("bias check: biased cells among 4 -- b 2, c 1")
