@@ -217,7 +217,7 @@ def _checked_size(values, builtin: bool) -> tuple[int, tuple | None]:
 
 
 def run(args) -> int:
-    from ..harness import pipeline, report, runner
+    from ..harness import pipeline, runner
     from ..variants import variant
     variant(args.variant)
     cfg = config_from_args(args)
@@ -230,12 +230,13 @@ def run(args) -> int:
           f"denoiser {'on' if cfg.denoise else 'off'}; cache {cfg.cache}")
     data, path = pipeline.evaluate(cfg, srcs)
     print(f"vcsampler eval: {data['rendered']} renders in {data['wall_s']:.0f} s; report: {path}")
-    print(f"vcsampler eval: {bias_line(report.bias_results(data))}")
+    print(f"vcsampler eval: {bias_line(data['bias'])}")
     return 0
 
 
 def bias_line(results: dict) -> str:
-    """One line on the bias check (:func:`vcsampler.harness.report.bias_results`): how many cells were
+    """One line on the bias check (:func:`vcsampler.harness.report.bias_results`, ``data["bias"]`` of
+    :func:`vcsampler.harness.pipeline.evaluate`): how many cells were
     checked, which samplers have biased ones."""
     checked = [(k, r) for k, r in results.items() if r is not None]
     flagged: dict = {}

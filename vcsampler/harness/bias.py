@@ -181,8 +181,8 @@ def cell_test(blocks, ref: dict, floor: dict | None = None, spp: int = 1) -> dic
         return None
     w = ref["weights"]
     whole = _image_means(x, w)
-    own = render_variances(x, w)
-    vb, vw = own["blocks"], own["whole"]
+    own_b, own_w = x.var(axis=0, ddof=1), float(whole.var(ddof=1))  # render_variances, the image means kept
+    vb, vw = own_b, own_w
     if floor is not None:
         vb, vw = np.maximum(vb, floor["blocks"]), max(vw, floor["whole"])
     vr = ref["var"] if ref["var"] is not None else np.zeros(x.shape[1:])
@@ -191,8 +191,8 @@ def cell_test(blocks, ref: dict, floor: dict | None = None, spp: int = 1) -> dic
     pg = float(welch_p(whole.mean(), (vw / k, k - 1), (ref["var_mean"], ref["dof"]),
                        ((res * ref["mean"]) ** 2, math.inf)))
     i = np.unravel_index(int(np.argmin(pb)), pb.shape)
-    bias_sq = max(0.0, float(((x.mean(axis=0) ** 2 - own["blocks"] / k - vr) * w).sum() / w.sum()))
-    va = own["whole"] / k
+    bias_sq = max(0.0, float(((x.mean(axis=0) ** 2 - own_b / k - vr) * w).sum() / w.sum()))
+    va = own_w / k
     dof = float(metrics.welch_dof((va, k - 1), (ref["var_mean"], ref["dof"])))
     half = float(stats.t.ppf(0.975, dof)) * math.sqrt(va + ref["var_mean"])
     scale, bscale = ref["mean"], ref["blocks"][i]

@@ -895,9 +895,10 @@ def _timing_section(summary, samplers) -> list[str]:
     return out
 
 
-def write_report(data: dict, out, progress: bool = False) -> Path:
+def write_report(data: dict, out, progress: bool = False, checked: dict | None = None) -> Path:
     """Write ``report.md``, ``measurements.csv``, ``summary.csv`` and the PNGs into ``out``
-    (``progress``: a progress bar over the scenes' plots).  ``report.md`` comes last, and an old one is
+    (``progress``: a progress bar over the scenes' plots; ``checked``: :func:`bias_results` of ``data``
+    where the caller has it, computed otherwise).  ``report.md`` comes last, and an old one is
     removed first: a run killed while writing leaves no report that the CSVs beside it contradict."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -905,7 +906,7 @@ def write_report(data: dict, out, progress: bool = False) -> Path:
     records = data["records"]
     samplers = list(cfg["samplers"])
     summary = summarize(records)
-    checked = bias_results(data)
+    checked = bias_results(data) if checked is None else checked
     biased = frozenset(k for k, r in checked.items() if r is not None and r["biased"])
     # a report of an earlier run must not stand beside this run's CSVs if this one is killed half-way
     (out / "report.md").unlink(missing_ok=True)
