@@ -120,16 +120,8 @@ def swap_class(swapped: tuple[int, ...], offset: int = 0):
 def register(swapped: tuple[int, ...], offset: int = 0) -> str:
     """Register the swap sampler for ``swapped`` (zsobol dimensions from ``offset``) under :data:`PLUGIN` in
     the active variant."""
-    import mitsuba as mi
-
-    from vcsampler.samplers import register as register_plugins
-    from vcsampler.samplers.base import variant_class
-    if not mi.variant().startswith(("llvm", "cuda")):
-        raise ValueError(f"swap_dimensions: a llvm or cuda variant is needed, not {mi.variant()}")
-    register_plugins()
-    cls = variant_class(swap_class(swapped, offset))
-    mi.register_sampler(PLUGIN, lambda props: cls(props))
-    return PLUGIN
+    from vcsampler.samplers import register_subclass
+    return register_subclass(PLUGIN, swap_class(swapped, offset), "swap_dimensions")
 
 
 def _stats(vals) -> tuple[float, float]:

@@ -779,6 +779,33 @@ def test_swap_sampler_serves_each_request_from_the_chosen_sampler(mi, eval_scrip
     assert all(same(one[r], theirs[r] if r == 2 else ours[r]) for r in range(len(kinds)))
 
 
+def test_mirror_sampler_mirrors_the_chosen_requests_only(mi, jit_variant, eval_script):
+    """eval/lattice_orientation.py: ``all`` returns ``1 - x`` (to the 2^-24 of the fixed-point rounding) of
+    vcsampler's film value and the same ``y`` and later requests; ``hash`` mirrors about half of the
+    lanes; the 8-point lattice's edge error peaks at the normal of its dual vector (2, 2), 45 degrees,
+    and its mirror image's at 135 (a factor 2.3 at 24 edges, asserted at 1.5)."""
+    mod = eval_script("lattice_orientation")
+    kinds = (2, 1, 2)
+
+    def draws(name):
+        s = _sampler(mi, name, 8, 4, 4)
+        s.seed(3, 128)
+        return [[_np(s.next_1d())] if k == 1 else [_np(c) for c in (lambda p: (p.x, p.y))(s.next_2d())]
+                for k in kinds]
+
+    ours, mirrored, half = draws("vcsampler"), draws(mod.register("all", (0,))), draws(mod.register("hash", (0,)))
+    assert np.abs((1.0 - ours[0][0]) % 1.0 - mirrored[0][0]).max() <= 2.0 ** -23
+    assert np.array_equal(ours[0][1], mirrored[0][1])
+    assert all(np.array_equal(a, b) for r in (1, 2) for a, b in zip(ours[r], mirrored[r]))
+    flipped = np.abs(half[0][0] - ours[0][0]) > 2.0 ** -20
+    assert 0.3 < flipped.mean() < 0.7 and np.array_equal(half[2][0], ours[2][0])
+    with pytest.raises(ValueError, match="mode must be one of"):
+        mod.mirror_class("some", (0,))
+    t = mod.edge_error_by_angle(8, angles=(45, 135), edges=24, values=2048)
+    lattice = next(v for k, v in t.items() if k.startswith("shipped"))
+    assert lattice[0] > 1.5 * lattice[1] and t["mirrored"][1] > 1.5 * t["mirrored"][0]
+
+
 def test_film_set_branch_only_where_dimension_0_can_occur(mi, vs):
     """The film's own base set is traced only for the first request since seed / advance; a path-traced
     render at a count whose film set differs from the shading set (4 spp: a net against the lattice,

@@ -136,3 +136,12 @@ def test_spectral_variants_stratify_the_hero_wavelengths(variants):
         assert len(np.unique(np.floor(heroes * 16))) == 16
     if len(values) == 2:
         assert np.array_equal(values["scalar_spectral"], values["llvm_ad_spectral"])
+
+
+def test_scalar_register_subclass_is_refused(variants):
+    """A diagnostic subclass (the scripts of eval/) draws wavefronts: registering one in a scalar variant
+    fails with one line naming the caller and the variant."""
+    mi, vs = _use("scalar_rgb")
+    from vcsampler.samplers.vcsampler import VCSampler
+    with pytest.raises(ValueError, match="^diag: a llvm or cuda variant is needed, not scalar_rgb$"):
+        vs.register_subclass("vcsampler_diag", VCSampler, "diag")

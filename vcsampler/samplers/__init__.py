@@ -5,6 +5,8 @@
   switches to later.  ``import vcsampler`` calls it when a variant is already active and otherwise has
   it called once Mitsuba is imported and a variant set; :func:`load_file` / :func:`load_dict` call it
   every time.
+* :func:`register_subclass` -- register a subclass of one of them (a diagnostic variant of a plugin, as
+  the scripts of ``eval/`` define) under a name of its own, wavefront variants only.
 * :func:`bind` -- tell the samplers of a loaded scene the film they render (Mitsuba does not pass the
   film size to samplers).  :func:`load_file` / :func:`load_dict` load and bind in one step.
 
@@ -25,7 +27,8 @@ from .base import variant_class
 from .binding import FilmGrid, UnboundSamplerError, film_grid
 
 __all__ = ["BUILTIN", "PLUGINS", "FilmGrid", "SharedSamplerError", "UnboundSamplerError", "bind",
-           "emitters_sample_images", "film_grid", "load_dict", "load_file", "plugin_class", "register"]
+           "emitters_sample_images", "film_grid", "load_dict", "load_file", "plugin_class", "register",
+           "register_subclass"]
 
 #: Mitsuba's own samplers (the baselines of the evaluation and of the test battery)
 BUILTIN = ("independent", "stratified", "multijitter", "orthogonal", "ldsampler")
@@ -60,6 +63,19 @@ def register() -> list[str]:
         names.append(name)
     _registered.add(mi.variant())
     return names
+
+
+def register_subclass(name: str, plain_class: type, who: str) -> str:
+    """Register ``plain_class`` (a plain, variant-independent subclass of one of :data:`PLUGINS`' classes)
+    under ``name`` in the active variant, after the plugins themselves; returns ``name``.  ``who`` names
+    the caller in the error raised for a scalar variant (the subclasses draw wavefronts)."""
+    import mitsuba as mi
+    if not str(mi.variant()).startswith(("llvm", "cuda")):
+        raise ValueError(f"{who}: a llvm or cuda variant is needed, not {mi.variant()}")
+    register()
+    cls = variant_class(plain_class)
+    mi.register_sampler(name, lambda props: cls(props))
+    return name
 
 
 def _on_variant_change(old, new) -> None:
