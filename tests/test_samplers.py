@@ -806,6 +806,28 @@ def test_mirror_sampler_mirrors_the_chosen_requests_only(mi, jit_variant, eval_s
     assert lattice[0] > 1.5 * lattice[1] and t["mirrored"][1] > 1.5 * t["mirrored"][0]
 
 
+def test_ramp_sampler_shifts_the_values_by_the_ramp(mi, jit_variant, eval_script):
+    """eval/detile.py: at 1 spp a 2D value is the rotation itself, and the ramped sampler's differs from
+    vcsampler's by ``k (x, y) / 128`` (mod 1) at pixel ``(x, y)`` of a film with origin 0; slopes outside
+    [1, 128) are refused."""
+    mod = eval_script("detile")
+    w, h = 8, 4
+
+    def film(name):
+        s = _sampler(mi, name, 1, w, h)
+        s.seed(5, w * h)
+        p = s.next_2d()
+        return _np(p.x), _np(p.y)
+
+    (x0, y0), (x3, y3) = film("vcsampler"), film(mod.register(3))
+    px, py = np.arange(w * h) % w, np.arange(w * h) // w
+    for a, b, c in ((x3, x0, px), (y3, y0, py)):
+        d = (a - b - 3 * c / 128) % 1.0
+        assert np.minimum(d, 1 - d).max() < 1e-6
+    with pytest.raises(ValueError, match="k must be an integer"):
+        mod.ramp_class(128)
+
+
 def test_film_set_branch_only_where_dimension_0_can_occur(mi, vs):
     """The film's own base set is traced only for the first request since seed / advance; a path-traced
     render at a count whose film set differs from the shading set (4 spp: a net against the lattice,
