@@ -146,12 +146,8 @@ def render_scene(scene_arg: str, spp: int, seeds: int, size: int, dims, cache: s
     import mitsuba as mi
 
     import vcsampler
-    from vcsampler.harness import metrics, references, scenes, sources
-    if scene_arg.endswith(".xml"):
-        source = sources.prepare_file(sources.SceneSpec(str(Path(scene_arg).resolve())), size, mi.variant())
-    else:
-        scenes.check_scene(scene_arg)
-        source = sources.BuiltinScene(scene_arg, size, mi.variant())
+    from vcsampler.harness import metrics, references, sources
+    source = sources.scene_source(scene_arg, size, mi.variant())
     ref, _ = references.cached_reference(cache, source, ref_spp)
     vcsampler.register()
 

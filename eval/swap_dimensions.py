@@ -171,12 +171,8 @@ def main(argv=None) -> int:
 
     import vcsampler
     mi.set_variant(args.variant or "llvm_ad_rgb")
-    from vcsampler.harness import metrics, references, scenes, sources
-    if args.scene.endswith(".xml"):
-        source = sources.prepare_file(sources.SceneSpec(str(Path(args.scene).resolve())), args.size, mi.variant())
-    else:
-        scenes.check_scene(args.scene)
-        source = sources.BuiltinScene(args.scene, args.size, mi.variant())
+    from vcsampler.harness import metrics, references, sources
+    source = sources.scene_source(args.scene, args.size, mi.variant())
     ref, _ = references.cached_reference(args.cache, source, args.ref_spp)
     vcsampler.register()
     rows = {}

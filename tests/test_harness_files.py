@@ -51,6 +51,11 @@ def test_example_scenes_prepare_with_their_files(mi_variant):
     rough = sources.prepare_file(sources.SceneSpec(str(SCENES / "glossy_envmap.xml"), (("roughness", "0.4"),)),
                                  32, mi_variant)
     assert rough.key != blob.key  # the parameters are part of the key
+    # scene_source: a file as prepare_file prepares it, a built-in name, one line for anything else
+    assert sources.scene_source(str(SCENES / "textured_torus.xml"), 64, mi_variant).key == torus.key
+    assert isinstance(sources.scene_source("cornell", 32, mi_variant), sources.BuiltinScene)
+    with pytest.raises(ValueError, match="scene must be one of"):
+        sources.scene_source("nope", 32, mi_variant)
 
 
 @needs_examples

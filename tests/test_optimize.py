@@ -120,6 +120,53 @@ def test_energy_is_blurred_squared_error():
     assert got_rows == pytest.approx(want_rows, rel=1e-4)
 
 
+@pytest.mark.parametrize("kind,sign", [(anneal.DIAGONALS, -1), (anneal.ANTIDIAGONALS, 1)])
+def test_diagonal_energy_blurs_the_two_diagonals_together(kind, sign):
+    """A diagonal pair (columns A, B): E = sum over every diagonal d0 of ||G * e||^2 with A on the pixels
+    of d0 and B on those of d0 + 1 (d = x - y, or x + y), the brute-force sum by FFT; and annealing with
+    such pairs keeps its incrementally updated energy equal to the energy of the result."""
+    rng = np.random.default_rng(3)
+    m = 16
+    table = rng.normal(size=(m * m, 4)).astype(np.float32)  # two pairs
+    a = rng.permutation(m * m)
+    e = table[a].astype(np.float64).T.reshape(4, m, m)
+    yy, xx = np.mgrid[0:m, 0:m]
+    d = (xx + sign * yy) % m
+    want = 0.0
+    for pair in range(2):
+        for d0 in range(m):
+            img = np.where(d == d0, e[2 * pair], 0.0) + np.where(d == (d0 + 1) % m, e[2 * pair + 1], 0.0)
+            want += (_fft_blur(img, 1.0) ** 2).sum()
+    assert anneal.energy(table, [kind] * 4, a, m) == pytest.approx(want, rel=1e-6)
+    b, e0, e1, acc = anneal.swap_optimize(table, [kind] * 4, a, m, iterations=20_000, seed=1)
+    assert acc > 100 and e1 < 0.5 * e0
+    assert e1 == pytest.approx(anneal.energy(table, [kind] * 4, b, m), rel=1e-6)
+    kinds = [anneal.AREA, anneal.ROWS, anneal.COLUMNS, anneal.DIAGONALS, anneal.DIAGONALS, anneal.ANTIDIAGONALS,
+             anneal.ANTIDIAGONALS]
+    mixed = rng.normal(size=(m * m, 7)).astype(np.float32)
+    c, _, e1, _ = anneal.swap_optimize(mixed, kinds, a, m, iterations=20_000, seed=2)
+    assert e1 == pytest.approx(anneal.energy(mixed, kinds, c, m), rel=1e-6)
+    with pytest.raises(ValueError, match="in pairs"):
+        anneal.energy(table[:, :3], [kind] * 3, a, m)
+
+
+def test_diagonal_steps_are_the_two_diagonals_an_image_edge_crosses():
+    """diagonal_steps: the pixel of diagonal floor(C) (x - y) sees X - Y < frac(C), the next X - Y <
+    frac(C) - 1, so their areas are 1 - (1 - tau)^2 / 2 and tau^2 / 2; for x + y the two are
+    X + Y < 1 + tau and X + Y < tau.  Columns interleaved A, B; orientation checked."""
+    rng = np.random.default_rng(4)
+    f = integrands.diagonal_steps(5, -1, rng)
+    tau = f.params[0::2, 2]
+    assert f.kernel == anneal.DIAGONALS and len(f) == 10
+    assert np.allclose(f.integrals[0::2], 1 - (1 - tau) ** 2 / 2) and np.allclose(f.integrals[1::2], tau ** 2 / 2)
+    g = integrands.diagonal_steps(5, 1, rng)
+    tau = g.params[1::2, 2]
+    assert g.kernel == anneal.ANTIDIAGONALS
+    assert np.allclose(g.integrals[1::2], tau ** 2 / 2) and np.allclose(g.integrals[0::2], 1 - (1 - tau) ** 2 / 2)
+    with pytest.raises(ValueError, match="orientation must be"):
+        integrands.diagonal_steps(3, 0, rng)
+
+
 def test_swap_optimize_keeps_a_permutation_and_lowers_the_energy():
     rng = np.random.default_rng(6)
     m = 32
@@ -449,6 +496,9 @@ def test_optimize_command(tmp_path, capsys):
     rset = load_rotations(out)
     assert rset.get(4).reversed is None and rset.get(8).values_reversed.shape == (1, 16, 16)
     assert "reversed lattice at [8]" in capsys.readouterr().out
+    assert main(["optimize", "-o", str(out), "--counts", "3", "--side", "16", "--masks", "1", "--diagonal-steps",
+                 "4", "--iterations", "1000", "-j", "1", "--no-progress"]) == 0
+    assert load_rotations(out).config.diagonal_steps == 4
     (tmp_path / "afile").write_text("x")
     (tmp_path / "logs" / "bad.json").mkdir(parents=True)
     for args, word in ((["--counts", "2-x"], "--counts: expected"), (["--side", "12"], "--side must be"),
@@ -464,13 +514,27 @@ def test_optimize_command(tmp_path, capsys):
                        (["--counts", "6", "--reversed", "6"], "--reversed must be powers of two"),
                        (["--counts", "4", "--reversed", "8"], "--reversed: 8 not among --counts"),
                        (["--counts", "4", "--masks", "1", "--reversed", "4"], "--reversed needs --masks >= 2"),
-                       (["--reversed", "x"], "--reversed: expected")):
+                       (["--reversed", "x"], "--reversed: expected"),
+                       (["--diagonal-steps", "-1"], "--diagonal-steps must be an integer >= 0")):
         argv = ["optimize", "-o", str(tmp_path / "bad.npz"), "--side", "16", "--iterations", "10", *args]
         t0 = time.perf_counter()
         assert main(argv) == 2, args
         assert word in capsys.readouterr().err, args
         assert time.perf_counter() - t0 < 20, args  # refused before the work (it would take minutes)
         assert not (tmp_path / "bad.npz").exists() and not list(tmp_path.rglob("bad.npz")), args
+
+
+def test_film_diagonals_script(eval_script, tmp_path, jit_variant):
+    """eval/film_diagonals.py with small masks: the two designs differ in the film mask only (the shading
+    mask is the same bits), and a paired comparison on a tiny render gives finite ratios, one per draw."""
+    mod = eval_script("film_diagonals")
+    files = mod.build(4, 4, 1, tmp_path / "m", jobs=1, side=16, masks=2, iterations=2000)
+    a, b = load_rotations(files["shipped", 0]), load_rotations(files["diagonals", 0])
+    assert a.config.diagonal_steps == 0 and b.config.diagonal_steps == 4
+    assert np.array_equal(a.get(4).values[1], b.get(4).values[1]) and not np.array_equal(a.get(4).values[0],
+                                                                                        b.get(4).values[0])
+    r = mod.compare("cornell", 4, files, 1, 2, 16, str(tmp_path / "c"), 16)
+    assert len(r["draws"]) == 1 and all(np.isfinite([r["plain"], r["blurred"]]))
 
 
 def test_base_sets_script_light_selection(eval_script):

@@ -36,7 +36,8 @@ def parse_counts(text: str, name: str = "--counts") -> list[int]:
 
 #: TrainingConfig's field names -> the options that set them (for the error lines)
 OPTION_OF = {"side": "--side", "masks": "--masks", "masks_1d": "--masks-1d", "sigma": "--sigma",
-             "iterations": "--iterations", "seed": "--seed", "reversed_counts": "--reversed"}
+             "iterations": "--iterations", "seed": "--seed", "reversed_counts": "--reversed",
+             "diagonal_steps": "--diagonal-steps"}
 
 
 def add_arguments(p):
@@ -68,6 +69,10 @@ def add_arguments(p):
                         "scenes whose emitters sample no image (its property shading_set); default: "
                         f"{','.join(map(str, d.reversed_counts)) or 'none'}, those of them among --counts, with "
                         "--masks >= 2")
+    p.add_argument("--diagonal-steps", type=int, default=d.diagonal_steps, metavar="N",
+                   help="also train the film-position mask on N diagonal image edges each way (x - y and x + y "
+                        "constant, scored along the two diagonals of pixels each crosses; default "
+                        f"{d.diagonal_steps}, the shipped set)")
     p.add_argument("--seed", type=int, default=d.seed,
                    help="seed of integrands, initial masks and search (an integer in [0, 2^32 - 1])")
     p.add_argument("-j", "--jobs", type=int, default=2, help="worker processes (an integer in [1, 256])")
@@ -97,7 +102,7 @@ def run(args) -> int:
     try:
         cfg = TrainingConfig(side=args.side, masks=args.masks, masks_1d=args.masks_1d, sigma=args.sigma,
                              iterations=args.iterations, seed=args.seed, nets=args.nets,
-                             net_check=args.net_check, reversed_counts=rev)
+                             net_check=args.net_check, reversed_counts=rev, diagonal_steps=args.diagonal_steps)
     except ValueError as exc:
         raise ValueError(option_message(str(exc), OPTION_OF)) from None
     t0 = time.perf_counter()

@@ -508,6 +508,16 @@ def _check_radiance(state, path) -> None:
                              f"radiance integrator (path, direct, volpath, ...; for 'aov', the one it nests)")
 
 
+def scene_source(arg: str, size: int, variant: str):
+    """The source of ``arg``, a built-in scene name (:data:`.scenes.SCENES`) or a scene file (``.xml``,
+    :func:`prepare_file` with the file's own parameters), at film width ``size``: what the diagnostic
+    scripts of ``eval/`` take as ``--scene``.  One clear ValueError for an unknown name."""
+    if str(arg).endswith(".xml"):
+        return prepare_file(SceneSpec(str(Path(arg).resolve())), size, variant)
+    scenes.check_scene(arg)
+    return BuiltinScene(arg, size, variant)
+
+
 def prepare_file(spec: SceneSpec, size: int, variant: str, label: str | None = None) -> FileScene:
     """Check the scene file of ``spec`` and hash what it depends on (one clear ValueError otherwise).
 

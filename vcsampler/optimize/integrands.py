@@ -13,6 +13,9 @@ Samplers with Blue-Noise Error Distribution"), who add smooth ones.  The familie
   pair these are the edges of the image that run along a pixel row or column: every pixel of that
   row sees the *same* sub-pixel integrand, so the optimiser scores them with a 1D filter along the
   row (:data:`~vcsampler.optimize.anneal.ROWS`) instead of the 2D one;
+* :func:`diagonal_steps` -- the film's diagonal image edges, ``x - y`` or ``x + y`` constant: the same
+  sub-pixel integrand along each of the two diagonals of pixels the edge crosses, scored by the
+  optimiser along them (:data:`~vcsampler.optimize.anneal.DIAGONALS`); off in the shipped set;
 * :func:`bumps` -- smooth separable Gaussians ``exp(-(x-mx)^2 / 2 sx^2 - (y-my)^2 / 2 sy^2)``, not
   periodic on the torus (shading, light fall-off), exact integrals through ``erf``;
 * :func:`rectangles` -- axis-aligned boxes ``1[x0 <= x < x1] 1[y0 <= y < y1]``, what a renderer's
@@ -41,10 +44,10 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .anneal import AREA, COLUMNS, ROWS
+from .anneal import ANTIDIAGONALS, AREA, COLUMNS, DIAGONALS, ROWS
 
-__all__ = ["Family", "edges", "axis_steps", "bumps", "rectangles", "disks", "steps_1d", "waves_1d", "error_table",
-           "halfplane_areas", "light_selection_errors"]
+__all__ = ["Family", "edges", "axis_steps", "diagonal_steps", "bumps", "rectangles", "disks", "steps_1d", "waves_1d",
+           "error_table", "halfplane_areas", "light_selection_errors"]
 
 
 @dataclass(frozen=True)
@@ -122,6 +125,26 @@ def axis_steps(count: int, axis: int, rng: np.random.Generator, weight: float = 
     params[:, axis] = 1.0
     params[:, 2] = t
     return Family("edge", params, t.copy(), ROWS if axis == 1 else COLUMNS, weight)
+
+
+def diagonal_steps(count: int, orientation: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
+    """``count`` diagonal image edges, each a pair of columns ``A, B`` (:data:`DIAGONALS`, ``orientation``
+    ``-1``: the line ``x - y = C`` of the image, or :data:`ANTIDIAGONALS`, ``+1``: ``x + y = C``), with
+    ``tau = frac(C)`` uniform.  The pixels of the diagonal ``x - y = floor(C)`` see ``1[X - Y < tau]``
+    and those of the next one ``1[X - Y < tau - 1]`` (``X, Y`` inside the pixel); for ``x + y = C`` the
+    diagonals ``floor(C) - 1`` and ``floor(C)`` see ``1[X + Y < 1 + tau]`` and ``1[X + Y < tau]``.  Params
+    rows ``A1, B1, A2, B2, ...`` (kind ``"edge"``)."""
+    if orientation not in (-1, 1):
+        raise ValueError(f"orientation must be -1 (x - y = C) or +1 (x + y = C), got {orientation!r}")
+    tau = rng.uniform(0.0, 1.0, count)
+    params = np.zeros((2 * count, 3))
+    params[:, 0], params[:, 1] = 1.0, float(orientation)
+    if orientation == -1:
+        params[0::2, 2], params[1::2, 2] = tau, tau - 1.0
+    else:
+        params[0::2, 2], params[1::2, 2] = 1.0 + tau, tau
+    return Family("edge", params, halfplane_areas(params), DIAGONALS if orientation == -1 else ANTIDIAGONALS,
+                  weight)
 
 
 def _gauss_1d_integral(m, s):

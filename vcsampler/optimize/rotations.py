@@ -130,6 +130,8 @@ class TrainingConfig:
     bump_weight: float = 3.0      #: weight of the bumps' errors
     axis_steps: int = 48          #: horizontal and (as many) vertical image edges, mask 0 only
     axis_weight: float = 2.0      #: weight of their errors
+    diagonal_steps: int = 0       #: diagonal image edges each way (x - y and x + y), mask 0 only, weight
+    #:                               axis_weight (0: none, the shipped set)
     tau: float = 0.1              #: initial annealing temperature / mean |dE|
     radius: int = 6               #: largest offset of a proposed swap, pixels
     seed: int = 0                 #: seeds the integrands, the initial void-and-cluster masks, the search
@@ -152,6 +154,7 @@ class TrainingConfig:
         if isinstance(side, bool) or not isinstance(side, int) or side < 8 or side > 256 or side & (side - 1):
             raise ValueError(f"side must be a power of two in [8, 256], got {side!r}")
         for name, lo in (("masks", 1), ("iterations", 0), ("edges", 0), ("bumps", 0), ("axis_steps", 0),
+                         ("diagonal_steps", 0),
                          ("radius", 1), ("net_candidates", 1), ("masks_1d", 0), ("iterations_1d", 0), ("steps_1d", 0),
                          ("waves_1d", 0)):
             v = getattr(self, name)
@@ -315,6 +318,9 @@ def _families(n: int, k: int, cfg: TrainingConfig) -> list:
     if k == 0 and cfg.axis_steps:
         fams += [integrands.axis_steps(cfg.axis_steps, 1, rng, cfg.axis_weight),
                  integrands.axis_steps(cfg.axis_steps, 0, rng, cfg.axis_weight)]
+    if k == 0 and cfg.diagonal_steps:
+        fams += [integrands.diagonal_steps(cfg.diagonal_steps, -1, rng, cfg.axis_weight),
+                 integrands.diagonal_steps(cfg.diagonal_steps, 1, rng, cfg.axis_weight)]
     return [f for f in fams if len(f)]
 
 
