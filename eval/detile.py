@@ -79,27 +79,22 @@ def register(k: int) -> str:
     return register_subclass(PLUGIN, ramp_class(k), "detile")
 
 
-def _measure(mi, metrics, source, ref, name: str, args) -> np.ndarray:
+def _measure(source, ref, name: str, args) -> np.ndarray:
     """Mean over the seeds of (tiling at 64 px, MSE, blurred MSE 1 px, 2 px) of sampler ``name``."""
-    scene = source.load({"type": name, "sample_count": args.spp}, Path(args.cache) / "assets")
-    rows = []
-    for seed in range(args.seeds):
-        img = np.array(mi.render(scene, spp=args.spp, seed=seed), dtype=np.float32)[..., :3]
-        m = metrics.measure(img, ref, (1.0, 2.0), (64,))
-        rows.append((m["tiling64"], m["mse"], m["mse_blur1"], m["mse_blur2"]))
-    return np.array(rows).mean(axis=0)
+    from vcsampler.harness import diagnostics
+    ms = diagnostics.measure_renders(source, {"type": name, "sample_count": args.spp}, args.spp, args.seeds, ref,
+                                     args.cache, (1.0, 2.0), (64,))
+    return np.array([(m["tiling64"], m["mse"], m["mse_blur1"], m["mse_blur2"]) for m in ms]).mean(axis=0)
 
 
 def main(argv=None) -> dict:
+    from vcsampler.harness import diagnostics
     from vcsampler.validation import arg_int
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", action="append", required=True, help="built-in scene name (repeatable)")
     ap.add_argument("--spp", type=arg_int(1, 256), default=1, help="sample count (default 1)")
     ap.add_argument("--k", default="1", help="ramp slopes k (of k/128 per pixel), comma-separated (default 1)")
-    ap.add_argument("--seeds", type=arg_int(2, 4096), default=8, help="render seeds 0..K-1 (default 8)")
-    ap.add_argument("--size", type=arg_int(128, 1024), default=128, help="film size (default 128)")
-    ap.add_argument("--cache", default="out/detile_cache", help="reference cache folder (the harness's layout)")
-    ap.add_argument("--ref-spp", type=arg_int(16, 1 << 20), default=4096, help="reference spp (default 4096)")
+    diagnostics.add_render_options(ap, cache="out/detile_cache", seeds=8, size=128, min_size=128)
     args = ap.parse_args(argv)
     try:
         ks = [int(k) for k in args.k.split(",")]
@@ -110,7 +105,7 @@ def main(argv=None) -> dict:
     import mitsuba as mi
     mi.set_variant("llvm_ad_rgb")
     import vcsampler
-    from vcsampler.harness import metrics, references, scenes, sources
+    from vcsampler.harness import references, scenes, sources
     for s in args.scene:
         scenes.check_scene(s)
     vcsampler.register()
@@ -121,11 +116,10 @@ def main(argv=None) -> dict:
     for s in args.scene:
         source = sources.BuiltinScene(s, args.size, mi.variant())
         ref, _ = references.cached_reference(args.cache, source, args.ref_spp)
-
-        base = _measure(mi, metrics, source, ref, "vcsampler", args)
+        base = _measure(source, ref, "vcsampler", args)
         out[s] = {0: base}
         for k in ks:
-            v = out[s][k] = _measure(mi, metrics, source, ref, register(k), args)
+            v = out[s][k] = _measure(source, ref, register(k), args)
             ratios = " | ".join(f"{v[i] / base[i]:.3f}" for i in (1, 2, 3))
             print(f"| {s} | {base[0]:.2f} | {k} | {v[0]:.2f} | {ratios} |", flush=True)
     return out

@@ -55,21 +55,16 @@ def compare(scene_arg: str, spp: int, files: dict, draws: int, seeds: int, size:
     """``{"plain", "blurred", "draws"}``: new / shipped design on one scene (see the module docstring)."""
     import mitsuba as mi
 
-    from vcsampler.harness import metrics, references, sources
+    from vcsampler.harness import diagnostics, references, sources
     source = sources.scene_source(scene_arg, size, mi.variant())
     ref, _ = references.cached_reference(cache, source, ref_spp)
     logs = [[], []]
     for s in range(draws):
         means = {}
         for design in ("shipped", "diagonals"):
-            scene = source.load({"type": "vcsampler", "sample_count": spp, "rotation_masks": str(files[design, s])},
-                                Path(cache) / "assets")
-            vals = []
-            for seed in range(seeds):
-                img = np.array(mi.render(scene, spp=spp, seed=seed), dtype=np.float32)[..., :3]
-                m = metrics.measure(img, ref, (1.0,), ())
-                vals.append((m["mse"], m["mse_blur1"]))
-            means[design] = np.array(vals).mean(axis=0)
+            sampler = {"type": "vcsampler", "sample_count": spp, "rotation_masks": str(files[design, s])}
+            ms = diagnostics.measure_renders(source, sampler, spp, seeds, ref, cache)
+            means[design] = np.array([(m["mse"], m["mse_blur1"]) for m in ms]).mean(axis=0)
         for i in range(2):
             logs[i].append(math.log(means["diagonals"][i] / means["shipped"][i]))
     return {"plain": math.exp(np.mean(logs[0])), "blurred": math.exp(np.mean(logs[1])),
@@ -77,16 +72,14 @@ def compare(scene_arg: str, spp: int, files: dict, draws: int, seeds: int, size:
 
 
 def main(argv=None) -> dict:
+    from vcsampler.harness import diagnostics
     from vcsampler.validation import arg_int
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", action="append", required=True, help="built-in scene name or scene file (repeatable)")
     ap.add_argument("--spp", type=arg_int(2, 256), default=8, help="sample count (default 8)")
     ap.add_argument("--steps", type=arg_int(1, 4096), default=48, help="diagonal steps each way (default 48)")
     ap.add_argument("--draws", type=arg_int(1, 16), default=3, help="training seeds per design (default 3)")
-    ap.add_argument("--seeds", type=arg_int(2, 4096), default=64, help="render seeds 0..K-1 (default 64)")
-    ap.add_argument("--size", type=arg_int(8, 1024), default=64, help="film size (default 64)")
-    ap.add_argument("--cache", default="out/diagonals_cache", help="reference cache folder (the harness's layout)")
-    ap.add_argument("--ref-spp", type=arg_int(16, 1 << 20), default=4096, help="reference spp (default 4096)")
+    diagnostics.add_render_options(ap, cache="out/diagonals_cache")
     ap.add_argument("--masks", default="out/diagonals_masks", help="folder of the rotation files (kept, reused)")
     args = ap.parse_args(argv)
     import mitsuba as mi

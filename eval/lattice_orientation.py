@@ -146,19 +146,14 @@ def render_scene(scene_arg: str, spp: int, seeds: int, size: int, dims, cache: s
     import mitsuba as mi
 
     import vcsampler
-    from vcsampler.harness import metrics, references, sources
+    from vcsampler.harness import diagnostics, references, sources
     source = sources.scene_source(scene_arg, size, mi.variant())
     ref, _ = references.cached_reference(cache, source, ref_spp)
     vcsampler.register()
 
     def run(name):
-        scene = source.load({"type": name, "sample_count": spp}, Path(cache) / "assets")
-        vals = []
-        for seed in range(seeds):
-            img = np.array(mi.render(scene, spp=spp, seed=seed), dtype=np.float32)[..., :3]
-            m = metrics.measure(img, ref, (1.0,), ())
-            vals.append((m["mse"], m["mse_blur1"]))
-        return np.array(vals)
+        ms = diagnostics.measure_renders(source, {"type": name, "sample_count": spp}, spp, seeds, ref, cache)
+        return np.array([(m["mse"], m["mse_blur1"]) for m in ms])
 
     base = run("vcsampler")
     out = {}
@@ -169,16 +164,14 @@ def render_scene(scene_arg: str, spp: int, seeds: int, size: int, dims, cache: s
 
 
 def main(argv=None) -> dict:
+    from vcsampler.harness import diagnostics
     from vcsampler.validation import arg_int
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spp", type=arg_int(2, 256), default=8, help="sample count (default 8)")
     ap.add_argument("--edges", type=arg_int(1, 4096), default=24, help="edges per angle (default 24)")
     ap.add_argument("--scene", action="append", default=[], help="built-in scene name or scene file (repeatable)")
     ap.add_argument("--dims", default="0", help="2D requests to mirror, comma-separated (default 0: the film)")
-    ap.add_argument("--seeds", type=arg_int(2, 4096), default=64, help="render seeds 0..K-1 (default 64)")
-    ap.add_argument("--size", type=arg_int(8, 1024), default=64, help="film size (default 64)")
-    ap.add_argument("--cache", default="out/orientation_cache", help="reference cache folder (the harness's layout)")
-    ap.add_argument("--ref-spp", type=arg_int(16, 1 << 20), default=4096, help="reference spp (default 4096)")
+    diagnostics.add_render_options(ap, cache="out/orientation_cache")
     args = ap.parse_args(argv)
     try:
         dims = tuple(int(d) for d in args.dims.split(","))

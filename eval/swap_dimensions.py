@@ -130,18 +130,14 @@ def _stats(vals) -> tuple[float, float]:
 
 
 def main(argv=None) -> int:
-    from vcsampler.validation import arg_int
+    from vcsampler.harness import diagnostics
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", required=True, help="built-in scene name or a scene file")
     ap.add_argument("--spp", type=int, default=4, help="sample count, a power of two (default 4)")
-    ap.add_argument("--seeds", type=arg_int(2, 4096), default=64, help="render seeds 0..K-1 (default 64)")
-    ap.add_argument("--size", type=arg_int(8, 1024), default=64, help="film size (default 64)")
     ap.add_argument("--swap", action="append", default=[], help="request indices from zsobol (repeatable)")
     ap.add_argument("--zsobol-offset", type=int, default=0,
                     help="zsobol dimension of request 0 in the swapped sets (default 0: zsobol's own numbering)")
-    ap.add_argument("--cache", default="out/swap_cache", help="reference cache folder (the harness's layout)")
-    ap.add_argument("--ref-spp", type=arg_int(16, 1 << 20), default=4096,
-                    help="reference samples per pixel (default 4096)")
+    diagnostics.add_render_options(ap, cache="out/swap_cache")
     ap.add_argument("--variant", default=None, help="Mitsuba variant, llvm_* or cuda_* (default: llvm_ad_rgb)")
     ap.add_argument("--property", action="append", default=[], metavar="KEY=VALUE",
                     help="a property of vcsampler (and of the swap sampler), e.g. wavelength_samples=1 (repeatable)")
@@ -171,7 +167,7 @@ def main(argv=None) -> int:
 
     import vcsampler
     mi.set_variant(args.variant or "llvm_ad_rgb")
-    from vcsampler.harness import metrics, references, sources
+    from vcsampler.harness import references, sources
     source = sources.scene_source(args.scene, args.size, mi.variant())
     ref, _ = references.cached_reference(args.cache, source, args.ref_spp)
     vcsampler.register()
@@ -185,14 +181,9 @@ def main(argv=None) -> int:
     for label, swapped in sets:
         name = "zsobol" if swapped is None else register(swapped, args.zsobol_offset)
         extra = {} if swapped is None else props  # zsobol takes none of vcsampler's properties
-        scene = source.load({"type": name, "sample_count": args.spp, **extra}, Path(args.cache) / "assets")
-        vals = {"mse": [], "mse_blur1": [], "mse_blur2": []}
-        for seed in range(args.seeds):
-            img = np.array(mi.render(scene, spp=args.spp, seed=seed), dtype=np.float32)[..., :3]
-            m = metrics.measure(img, ref, (1.0, 2.0), ())
-            for k in vals:
-                vals[k].append(m[k])
-        rows[label] = {k: _stats(v) for k, v in vals.items()}
+        ms = diagnostics.measure_renders(source, {"type": name, "sample_count": args.spp, **extra}, args.spp,
+                                         args.seeds, ref, args.cache, (1.0, 2.0))
+        rows[label] = {k: _stats([m[k] for m in ms]) for k in ("mse", "mse_blur1", "mse_blur2")}
         base = rows["vcsampler"]
         cells = [f"{rows[label][k][0]:.4g} ± {rows[label][k][1] / rows[label][k][0] * 100:.0f} %"
                  for k in ("mse", "mse_blur1", "mse_blur2")]

@@ -1,0 +1,40 @@
+"""What the diagnostic scripts of ``eval/`` share: their render options and the measured renders of a scene.
+
+Those scripts (``swap_dimensions``, ``lattice_orientation``, ``detile``, ``film_diagonals``) render one
+scene with a few variants of a sampler on the same render seeds ``0 .. K-1`` and compare the harness's
+measures (:func:`.metrics.measure`) against the harness's cached reference
+(:func:`.references.cached_reference`); the scene comes from :func:`.sources.scene_source`.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..validation import arg_int
+from . import metrics
+
+__all__ = ["add_render_options", "measure_renders"]
+
+
+def add_render_options(parser, *, cache: str, seeds: int = 64, size: int = 64, min_size: int = 8) -> None:
+    """Add ``--seeds`` (render seeds ``0 .. K-1``, 2-4096), ``--size`` (film width, ``min_size``-1024),
+    ``--cache`` (the reference cache folder, default ``cache``) and ``--ref-spp`` to ``parser``."""
+    parser.add_argument("--seeds", type=arg_int(2, 4096), default=seeds, help=f"render seeds 0..K-1 (default {seeds})")
+    parser.add_argument("--size", type=arg_int(min_size, 1024), default=size, help=f"film size (default {size})")
+    parser.add_argument("--cache", default=cache, help="reference cache folder (the harness's layout)")
+    parser.add_argument("--ref-spp", type=arg_int(16, 1 << 20), default=4096,
+                        help="reference samples per pixel (default 4096)")
+
+
+def measure_renders(source, sampler: dict, spp: int, seeds: int, reference, cache, sigmas=(1.0,),
+                    periods=()) -> list[dict]:
+    """:func:`.metrics.measure` of each render of ``source`` with the sampler dict ``sampler`` at ``spp``,
+    render seeds ``0 .. seeds - 1``, against ``reference`` (its assets under ``cache``/assets)."""
+    import mitsuba as mi
+    scene = source.load(sampler, Path(cache) / "assets")
+    out = []
+    for seed in range(seeds):
+        img = np.array(mi.render(scene, spp=spp, seed=seed), dtype=np.float32)[..., :3]
+        out.append(metrics.measure(img, reference, sigmas, periods))
+    return out
