@@ -828,6 +828,40 @@ def test_ramp_sampler_shifts_the_values_by_the_ramp(mi, jit_variant, eval_script
         mod.ramp_class(128)
 
 
+def test_jittered_strata_keep_the_strata_and_the_hero_blocks(mi, jit_variant, eval_script):
+    """eval/jittered_strata.py: the jittered 1D strata put a pixel's n samples in its n strata once each, at
+    offsets that differ between strata (the default's are one offset); with wavelength_samples = 2 or 4 the
+    n W hero wavelengths still fill their strata (the shared block); one fixed lane over 256 seeds is
+    uniform (Kolmogorov-Smirnov, 1e-3 level).  At the sampler level the rotated grid is exact on the waves
+    of frequency <= 8 at 16 spp and the jittered strata are not, and on ramps at 4 spp the jittered strata
+    are better (2.3x at 24 integrands; asserted at 1.5x with 6)."""
+    from scipy import stats
+    mod = eval_script("jittered_strata")
+    name = mod.register()
+
+    def pixels(spp, w=1, seed=5, width=4):
+        s = mi.load_dict({"type": name, "sample_count": spp, "film_width": width, "film_height": 1,
+                          "wavelength_samples": w})
+        s.seed(seed, width * spp)
+        return [_np(s.next_1d()).reshape(width, spp) for _ in range(3)]  # lanes are pixel-major
+
+    for spp in (2, 4, 8):
+        for dim in pixels(spp):
+            for v in dim:
+                assert sorted(np.floor(v * spp).astype(int)) == list(range(spp))
+                assert np.ptp(np.mod(v * spp, 1.0)) > 1e-3  # the strata's own offsets
+        for w in (2, 4):
+            for dim in pixels(spp, w):
+                for v in dim:
+                    heroes = np.mod(v[:, None] + np.arange(w)[None, :] / w, 1.0).ravel()
+                    assert len(np.unique(np.floor(heroes * spp * w))) == spp * w, (w, spp)
+    lane = [pixels(8, seed=seed, width=3)[1][1, 3] for seed in range(256)]
+    assert stats.kstest(lane, "uniform").pvalue > 1e-3
+    t = mod.sampler_level(counts=(4, 16), integrands=6, shifts=2)
+    assert np.isinf(t[16, "waves"]["rotated"][0]) and np.isfinite(t[16, "waves"]["jittered"][0])
+    assert t[4, "ramps"]["jittered"][0] > 1.5 * t[4, "ramps"]["rotated"][0]
+
+
 def test_film_set_branch_only_where_dimension_0_can_occur(mi, vs):
     """The film's own base set is traced only for the first request since seed / advance; a path-traced
     render at a count whose film set differs from the shading set (4 spp: a net against the lattice,
