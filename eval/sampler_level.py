@@ -19,7 +19,12 @@ so the per-pixel error image shows how the sampler distributes error over the sc
   pairs' samples inside a pixel matters: cross-pair structure);
 * ``bands 2-3`` -- 256 thin bands ``|x cos t + y sin t - c| < w/2`` of random direction, position and
   width ``w`` in [0.01, 0.06] on pair 2-3: the shadow of a thin occluder (a wire) on a light's sample
-  domain.
+  domain;
+* ``coupled 2-3`` -- 256 random edges on pair 2-3 that move with the sample's film position:
+  ``f(x, s) = 1[n . (s + A (x - 1/2)) < c]``, ``x`` the sample's offset in the pixel (pair 0-1) and ``A``
+  a random 2x2 matrix of Frobenius norm 0.15 per edge -- the shading integrand changes across the
+  pixel's footprint, as a shadow boundary on a light does when seen from points across the pixel, so
+  the error depends on how a pixel pairs its film samples with its shading samples.
 
 (Hundreds of edges: the error of one edge depends strongly on its direction, and with 192 of them the
 ratios between two samplers moved by up to 10 % from one draw to another.)
@@ -61,6 +66,7 @@ def families(seed: int = 20261215):
             "products": (None, (integrands.edges(192, rng), integrands.edges(192, rng)))}
     fams["strips 2-3"] = (1, Strips(STRIPS, integrands.edges(128 * STRIPS, rng)))  # drawn last: the others as before
     fams["bands 2-3"] = (1, bands(256, rng))  # drawn after the strips: the tables above as before
+    fams["coupled 2-3"] = (None, Coupled(integrands.edges(256, rng), rng, COUPLING))  # drawn last, likewise
     return fams
 
 
@@ -93,6 +99,41 @@ class Strips:
         return light_selection_errors(samples, self.strips, self.edges)
 
 
+#: Frobenius norm of the film-to-shading coupling of the ``coupled 2-3`` family
+COUPLING = 0.15
+
+
+class Coupled:
+    """Edges on pair 2-3 moved by the sample's film offset: ``f(x, s) = 1[n . (s + A (x - 1/2)) < c]``.
+
+    ``edges``: the ``(nx, ny, c)`` edges; ``A``: one random 2x2 matrix of Frobenius norm ``scale`` per
+    edge.  The edge seen from film offset ``x`` is the edge ``(nx, ny, c - n . A (x - 1/2))``, so the
+    integral over the 4D cube is that edge's exact area averaged over ``x`` (a 64^2 midpoint grid: the
+    area is a smooth function of ``x``, the rule's error ``O(64^-2)``)."""
+
+    def __init__(self, edges, rng, scale: float):
+        from vcsampler.optimize.integrands import halfplane_areas
+        a = rng.normal(size=(len(edges.params), 2, 2))
+        self.params = edges.params
+        self.coupling = scale * a / np.linalg.norm(a, axis=(1, 2), keepdims=True)
+        g = (np.arange(64) + 0.5) / 64 - 0.5
+        x = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+        shift = np.einsum("fi,fij,xj->fx", self.params[:, :2], self.coupling, x)  # n . A (x - 1/2)
+        moved = np.repeat(self.params[:, None, :], len(x), axis=1)
+        moved[..., 2] -= shift
+        self.integrals = halfplane_areas(moved.reshape(-1, 3)).reshape(len(self.params), -1).mean(axis=1)
+
+    def errors(self, samples) -> np.ndarray:
+        """(F, P) per-pixel errors for ``samples`` (P, n, 4): pair 0-1 the film offset, 2-3 the shading pair."""
+        x, s = samples[..., 0:2] - 0.5, samples[..., 2:4]
+        out = np.empty((len(self.params), samples.shape[0]))
+        for f, ((nx, ny, c), a) in enumerate(zip(self.params, self.coupling)):
+            m = np.array([nx, ny]) @ a  # n . A x = (n^T A) . x
+            hit = nx * s[..., 0] + ny * s[..., 1] + m[0] * x[..., 0] + m[1] * x[..., 1] < c
+            out[f] = hit.mean(axis=1) - self.integrals[f]
+        return out
+
+
 def _indicator(samples, fam):
     """(F, P, n) values of the edges of ``fam`` at ``samples`` (P, n, 2)."""
     p = fam.params
@@ -109,6 +150,8 @@ def errors(samples, fams):
         s = samples[..., 2 * pair:2 * pair + 2].reshape(h * w, n, 2) if pair is not None else None
         if isinstance(fam, Strips):
             out[name] = fam.errors(s).reshape(-1, h, w)
+        elif isinstance(fam, Coupled):
+            out[name] = fam.errors(samples.reshape(h * w, n, 4)).reshape(-1, h, w)
         elif pair is not None and isinstance(fam, tuple):  # bands: the difference of two edges
             lo, hi = (integrands.error_table(s, f).T.astype(np.float64) for f in fam)
             out[name] = (hi - lo).reshape(-1, h, w)

@@ -862,6 +862,22 @@ def test_jittered_strata_keep_the_strata_and_the_hero_blocks(mi, jit_variant, ev
     assert t[4, "ramps"]["jittered"][0] > 1.5 * t[4, "ramps"]["rotated"][0]
 
 
+def test_sampler_level_coupled_edges(eval_script):
+    """eval/sampler_level.py's ``coupled 2-3`` family: its integrals (the edge's area averaged over the
+    film offset) agree with a Monte Carlo estimate over the 4D cube (400 000 uniform points: standard
+    error <= 0.0008, asserted at 0.004); without coupling its errors are the plain edges' on pair 2-3."""
+    from vcsampler.optimize import integrands
+    mod = eval_script("sampler_level")
+    edges = integrands.edges(16, np.random.default_rng(3))
+    coupled = mod.Coupled(edges, np.random.default_rng(4), mod.COUPLING)
+    pts = np.random.default_rng(0).random((1, 400_000, 4))
+    assert np.abs(coupled.errors(pts)).max() < 0.004
+    plain = mod.Coupled(edges, np.random.default_rng(4), 0.0)
+    sets = np.random.default_rng(1).random((8, 4, 4))
+    want = integrands.error_table(sets[..., 2:4], edges).T
+    assert np.allclose(plain.errors(sets), want, atol=1e-6)
+
+
 def test_film_set_branch_only_where_dimension_0_can_occur(mi, vs):
     """The film's own base set is traced only for the first request since seed / advance; a path-traced
     render at a count whose film set differs from the shading set (4 spp: a net against the lattice,
