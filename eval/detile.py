@@ -64,11 +64,7 @@ def ramp_class(k: int):
         """vcsampler with its optimised 2D values ramped (see the module docstring)."""
 
         PLUGIN = PLUGIN
-
-        def _on_sample_count(self):
-            self._tables.values = RampValues(self._ops, self._rotation, self._spp, self.pattern,
-                                             self.optimized_masks(), self.optimized_dimensions,
-                                             self.wavelength_samples)
+        VALUES = RampValues
 
     return RampSampler
 

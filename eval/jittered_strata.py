@@ -126,16 +126,12 @@ def jittered_class():
             ops, n, w = self.ops, self.n, self.wavelengths
             if n == 1 or w & (w - 1):  # one stratum / a block count that is not a power of two: the default
                 return Values.value_1d(self, lanes, dim)
-            key, okey, st = dimension_key(lanes.rkey, dim), hashing.offset_key(dim), lanes.ostate
+            key, okey = dimension_key(lanes.rkey, dim), hashing.offset_key(dim)
             k = _stratum_index(ops, hashing.combine(key, lanes.pixkey), lanes.index, n)
-            if self.rotation_1d is not None:
-                rot, mx, my = self.rotation_1d, lanes.rx, lanes.ry
-            else:
-                rot, mx, my = self.rotation, lanes.mx, lanes.my
-            u = rot(key, okey, hashing.mix32(hashing.SALT_A ^ (k * hashing.GOLDEN)), mx, my, lanes.pixkey, st)
+            u = self._offset_1d(lanes, key, okey, hashing.mix32(hashing.SALT_A ^ (k * hashing.GOLDEN)))
             if w > 1:  # the shared offset's block of 1/W, the stratum's own value inside it
                 b = w.bit_length() - 1
-                shared = rot(key, okey, hashing.SALT_A, mx, my, lanes.pixkey, st)
+                shared = self._offset_1d(lanes, key, okey, hashing.SALT_A)
                 u = ((shared >> (32 - b)) << (32 - b)) + (u >> b)
                 u = u + fixed_fraction(hero_offset_block(k, n, w), w)
             return fixed_fraction(k, n) + _scale_down(u, n)
@@ -144,11 +140,7 @@ def jittered_class():
         """vcsampler with jittered 1D strata (see the module docstring)."""
 
         PLUGIN = PLUGIN
-
-        def _on_sample_count(self):
-            self._tables.values = JitteredValues(self._ops, self._rotation, self._spp, self.pattern,
-                                                 self.optimized_masks(), self.optimized_dimensions,
-                                                 self.wavelength_samples)
+        VALUES = JitteredValues
 
     return JitteredSampler
 
@@ -160,25 +152,25 @@ def register() -> str:
 
 
 def render_scene(scene_arg: str, counts, seeds: int, size: int, cache: str, ref_spp: int, ref_sampler: str) -> dict:
-    """``{spp: (plain, blurred)}`` paired ratios jittered / default (``lattice_orientation.paired_ratio``)."""
+    """``{spp: (plain, blurred)}`` paired ratios jittered / default (:func:`.diagnostics.paired_ratio`)."""
     import mitsuba as mi
 
     import vcsampler
     from vcsampler.harness import diagnostics, references, sources
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from lattice_orientation import paired_ratio
     source = sources.scene_source(scene_arg, size, mi.variant())
     ref, _ = references.cached_reference(cache, source, ref_spp, sampler=ref_sampler)
     vcsampler.register()
     name = register()
     out = {}
+
     def run(entry, spp):
         ms = diagnostics.measure_renders(source, {"type": entry, "sample_count": spp}, spp, seeds, ref, cache)
         return np.array([(m["mse"], m["mse_blur1"]) for m in ms])
 
     for spp in counts:
         base, new = run("vcsampler", spp), run(name, spp)
-        out[spp] = (paired_ratio(new[:, 0], base[:, 0]), paired_ratio(new[:, 1], base[:, 1]))
+        out[spp] = (diagnostics.paired_ratio(new[:, 0], base[:, 0]),
+                    diagnostics.paired_ratio(new[:, 1], base[:, 1]))
     return out
 
 

@@ -132,17 +132,8 @@ def register(mode: str, dims: tuple[int, ...]) -> str:
     return register_subclass(PLUGIN, mirror_class(mode, dims), "lattice_orientation")
 
 
-def paired_ratio(new, base) -> tuple[float, float, float]:
-    """Ratio of the means of paired samples with its 95 % interval (delta method)."""
-    new, base = np.asarray(new, np.float64), np.asarray(base, np.float64)
-    r = new.mean() / base.mean()
-    d = new / new.mean() - base / base.mean()
-    se = r * d.std(ddof=1) / math.sqrt(len(d))
-    return float(r), float(r - 1.96 * se), float(r + 1.96 * se)
-
-
 def render_scene(scene_arg: str, spp: int, seeds: int, size: int, dims, cache: str, ref_spp: int) -> dict:
-    """``mode -> (plain, blurred)`` paired ratios (:func:`paired_ratio`) of one scene."""
+    """``mode -> (plain, blurred)`` paired ratios (:func:`.diagnostics.paired_ratio`) of one scene."""
     import mitsuba as mi
 
     import vcsampler
@@ -159,7 +150,7 @@ def render_scene(scene_arg: str, spp: int, seeds: int, size: int, dims, cache: s
     out = {}
     for mode in MODES:
         v = run(register(mode, tuple(dims)))
-        out[mode] = (paired_ratio(v[:, 0], base[:, 0]), paired_ratio(v[:, 1], base[:, 1]))
+        out[mode] = (diagnostics.paired_ratio(v[:, 0], base[:, 0]), diagnostics.paired_ratio(v[:, 1], base[:, 1]))
     return out
 
 

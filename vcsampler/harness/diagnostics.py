@@ -1,12 +1,14 @@
-"""What the diagnostic scripts of ``eval/`` share: their render options and the measured renders of a scene.
+"""What the diagnostic scripts of ``eval/`` share: their render options, the measured renders of a scene
+and the paired ratio of two samplers' measures.
 
-Those scripts (``swap_dimensions``, ``lattice_orientation``, ``detile``, ``film_diagonals``) render one
-scene with a few variants of a sampler on the same render seeds ``0 .. K-1`` and compare the harness's
-measures (:func:`.metrics.measure`) against the harness's cached reference
-(:func:`.references.cached_reference`); the scene comes from :func:`.sources.scene_source`.
+Those scripts (``swap_dimensions``, ``lattice_orientation``, ``detile``, ``film_diagonals``,
+``jittered_strata``) render one scene with a few variants of a sampler on the same render seeds
+``0 .. K-1`` and compare the harness's measures (:func:`.metrics.measure`) against the harness's cached
+reference (:func:`.references.cached_reference`); the scene comes from :func:`.sources.scene_source`.
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +16,7 @@ import numpy as np
 from ..validation import arg_int
 from . import metrics
 
-__all__ = ["add_render_options", "measure_renders"]
+__all__ = ["add_render_options", "measure_renders", "paired_ratio"]
 
 
 def add_render_options(parser, *, cache: str, seeds: int = 64, size: int = 64, min_size: int = 8) -> None:
@@ -38,3 +40,13 @@ def measure_renders(source, sampler: dict, spp: int, seeds: int, reference, cach
         img = np.array(mi.render(scene, spp=spp, seed=seed), dtype=np.float32)[..., :3]
         out.append(metrics.measure(img, reference, sigmas, periods))
     return out
+
+
+def paired_ratio(new, base) -> tuple[float, float, float]:
+    """Ratio of the means of paired samples (``new[i]`` and ``base[i]`` from the same render seed) with its
+    95 % interval (delta method)."""
+    new, base = np.asarray(new, np.float64), np.asarray(base, np.float64)
+    r = new.mean() / base.mean()
+    d = new / new.mean() - base / base.mean()
+    se = r * d.std(ddof=1) / math.sqrt(len(d))
+    return float(r), float(r - 1.96 * se), float(r + 1.96 * se)

@@ -544,11 +544,8 @@ class Values:
         inside the stratum, so the pixel's error is a smooth 1-periodic function of the mask value ``u``
         -- blue noise at any sample count."""
         ops, n = self.ops, self.n
-        key, okey, st = dimension_key(lanes.rkey, dim), hashing.offset_key(dim), lanes.ostate
-        if self.rotation_1d is not None:
-            u = self.rotation_1d(key, okey, hashing.SALT_A, lanes.rx, lanes.ry, lanes.pixkey, st)
-        else:
-            u = self.rotation(key, okey, hashing.SALT_A, lanes.mx, lanes.my, lanes.pixkey, st)
+        key, okey = dimension_key(lanes.rkey, dim), hashing.offset_key(dim)
+        u = self._offset_1d(lanes, key, okey, hashing.SALT_A)
         if n == 1:
             return u
         k = _stratum_index(ops, hashing.combine(key, lanes.pixkey), lanes.index, n)
@@ -556,6 +553,13 @@ class Values:
         if self.wavelengths > 1:  # offset {u + a/W}: the hero wavelengths of the pixel stratified
             u = u + fixed_fraction(hero_offset_block(k, n, self.wavelengths), self.wavelengths)
         return start + _scale_down(u, n)
+
+    def _offset_1d(self, lanes: Lanes, key, okey, salt):
+        """A 1D dimension's mask value ``u`` for dimension key ``key``, offset key ``okey`` and ``salt``: the
+        optimised 1D mask of the count when the set has one, else the rank mask."""
+        if self.rotation_1d is not None:
+            return self.rotation_1d(key, okey, salt, lanes.rx, lanes.ry, lanes.pixkey, lanes.ostate)
+        return self.rotation(key, okey, salt, lanes.mx, lanes.my, lanes.pixkey, lanes.ostate)
 
     def value_2d(self, lanes: Lanes, dim, may_be_film: bool = True):
         """Fixed-point ``(x, y)``: the pattern's base point of the sample, moved by the mask values.
@@ -626,9 +630,16 @@ class Values:
 # ---- the plugin ------------------------------------------------------------------------------------
 
 class VCSampler(ScreenSampler):
-    """Mitsuba sampler ``vcsampler``: parameters and design in :mod:`vcsampler.samplers.vcsampler`."""
+    """Mitsuba sampler ``vcsampler``: parameters and design in :mod:`vcsampler.samplers.vcsampler`.
+
+    Subclassing: :attr:`VALUES` is the class of the sample values (:class:`Values`); a subclass that
+    changes how values are made (the diagnostic variants of ``eval/``) sets it to a :class:`Values`
+    subclass and registers with :func:`vcsampler.samplers.register_subclass`.
+    """
 
     PLUGIN = "vcsampler"
+    #: the class of the sample values, built for every sample count (and on binding, ``shading_set=auto``)
+    VALUES = Values
 
     @classmethod
     def read_parameters(cls, props: PropertyReader) -> Parameters:
@@ -702,8 +713,8 @@ class VCSampler(ScreenSampler):
             self._on_sample_count()
 
     def _on_sample_count(self):
-        self._tables.values = Values(self._ops, self._rotation, self._spp, self.pattern, self.optimized_masks(),
-                                     self.optimized_dimensions, self.wavelength_samples)
+        self._tables.values = self.VALUES(self._ops, self._rotation, self._spp, self.pattern, self.optimized_masks(),
+                                          self.optimized_dimensions, self.wavelength_samples)
 
     def _seed_pixels(self, lx, ly):
         rows, cols = self.mask.shape
