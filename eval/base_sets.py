@@ -17,6 +17,8 @@
    random edge per strip) and smooth bumps periodic in one coordinate (:class:`PeriodicBumps`), as the ratio
    shipped shading set / candidate (higher is better; the shipped set first).  ``--masks`` adds, per candidate,
    the held-out plain and blurred ratios over independent of a mask optimised for it (:func:`optimised_blur`).
+   ``--rank2`` adds the rank-2 lattices of :func:`rank2_lattices` (the square grids at 4 and 16 spp, the
+   quincunx at 8, ``Z_8 x Z_2`` lattices at 16), moved like a lattice inside their cells.
 4. ``--generators COUNTS``: per count, the max-min-distance generator ``g0`` against the rule's choice
    (:func:`generator_choice`) on those families and pixel-sized disks (``g0`` / choice MSE per family).
 
@@ -144,7 +146,29 @@ def shading_candidates(n: int):
     return out
 
 
-def shading_table(counts, masks: bool = False) -> None:
+def rank2_lattice(n: int, b1, b2, name: str):
+    """The lattice spanned by ``b1 / n, b2 / n`` (integer vectors, ``|det| = n``) mod 1 as a base set moved
+    inside its cell (its ``n`` points: ``i b1 / n + j b2 / n`` over all ``i, j``)."""
+    from vcsampler.optimize.bases import BaseSet
+    b = np.array([b1, b2], dtype=np.int64)
+    pts = {tuple(((i * b[0] + j * b[1]) % n).tolist()) for i in range(n) for j in range(n)}
+    pts = np.array(sorted(pts), dtype=np.float64) / n
+    if len(pts) != n:
+        raise ValueError(f"{b1}, {b2} span {len(pts)} points mod 1, not {n}")
+    base = BaseSet(pts, (tuple(b1), tuple(b2)), name)
+    assert base.check_tiling()
+    return base
+
+
+def rank2_lattices(n: int) -> list:
+    """Rank-2 lattices of ``n`` points (non-cyclic groups of translations) at 4, 8 and 16."""
+    return {4: [rank2_lattice(4, (2, 0), (0, 2), "grid 2x2")],
+            8: [rank2_lattice(8, (4, 0), (2, 2), "quincunx 8")],
+            16: [rank2_lattice(16, (4, 0), (0, 4), "grid 4x4")]
+            + [rank2_lattice(16, (8, 0), (2 * c, 2), f"Z8xZ2 c={c}") for c in (1, 3)]}.get(n, [])
+
+
+def shading_table(counts, masks: bool = False, rank2: bool = False) -> None:
     from vcsampler.optimize import integrands
     rng = np.random.default_rng(11)
     fams = {"edges": integrands.edges(512, rng), "bumps": integrands.bumps(128, rng),
@@ -160,7 +184,7 @@ def shading_table(counts, masks: bool = False) -> None:
     print("|---|---|" + "---|" * len(cols))
     for n in counts:
         ref = None
-        for base in shading_candidates(n):
+        for base in shading_candidates(n) + (rank2_lattices(n) if rank2 else []):
             sets = base.sets(shifts)
             mse = [float((integrands.error_table(sets, f).astype(np.float64) ** 2).mean()) for f in fams.values()]
             mse += [strip_mse(sets, s, e) for s, e in lights.items()]
@@ -242,6 +266,7 @@ def main(argv=None) -> int:
     ap.add_argument("--only-shading", action="store_true", help="print section 3 only")
     ap.add_argument("--masks", action="store_true",
                     help="section 3: also optimise a mask per candidate and score it on held-out integrands")
+    ap.add_argument("--rank2", action="store_true", help="section 3: add rank-2 lattices at 4, 8 and 16 spp")
     ap.add_argument("--generators", default=None,
                     help="print section 4 only, for these counts (comma-separated; ranges a-b)")
     args = ap.parse_args(argv)
@@ -258,7 +283,7 @@ def main(argv=None) -> int:
     except Exception as exc:
         ap.error(f"argument --shading: {exc}")
     if args.only_shading:
-        shading_table(shading, args.masks)
+        shading_table(shading, args.masks, args.rank2)
         return 0
     from vcsampler.optimize import bases, integrands
     rng = np.random.default_rng(7)
@@ -279,7 +304,7 @@ def main(argv=None) -> int:
             (ep, eb), (bp, bb) = optimised_blur(base, n)
             print(f"| {n} | {base.name} | {ep:.2f} | {eb:.2f} | {bp:.2f} | {bb:.2f} |", flush=True)
     if shading:
-        shading_table(shading, args.masks)
+        shading_table(shading, args.masks, args.rank2)
     return 0
 
 

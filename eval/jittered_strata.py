@@ -151,29 +151,6 @@ def register() -> str:
     return register_subclass(PLUGIN, jittered_class(), "jittered_strata")
 
 
-def render_scene(scene_arg: str, counts, seeds: int, size: int, cache: str, ref_spp: int, ref_sampler: str) -> dict:
-    """``{spp: (plain, blurred)}`` paired ratios jittered / default (:func:`.diagnostics.paired_ratio`)."""
-    import mitsuba as mi
-
-    import vcsampler
-    from vcsampler.harness import diagnostics, references, sources
-    source = sources.scene_source(scene_arg, size, mi.variant())
-    ref, _ = references.cached_reference(cache, source, ref_spp, sampler=ref_sampler)
-    vcsampler.register()
-    name = register()
-    out = {}
-
-    def run(entry, spp):
-        ms = diagnostics.measure_renders(source, {"type": entry, "sample_count": spp}, spp, seeds, ref, cache)
-        return np.array([(m["mse"], m["mse_blur1"]) for m in ms])
-
-    for spp in counts:
-        base, new = run("vcsampler", spp), run(name, spp)
-        out[spp] = (diagnostics.paired_ratio(new[:, 0], base[:, 0]),
-                    diagnostics.paired_ratio(new[:, 1], base[:, 1]))
-    return out
-
-
 def main(argv=None) -> dict:
     from vcsampler.harness import diagnostics
     from vcsampler.validation import arg_int
@@ -207,12 +184,15 @@ def main(argv=None) -> dict:
             mi.set_variant(args.variant)
         except Exception:  # noqa: BLE001 -- Mitsuba raises its own types for unknown variants
             ap.error(f"--variant must be one of {', '.join(mi.variants())}, got {args.variant!r}")
+        import vcsampler
+        vcsampler.register()
+        name = register()
         print(f"\n{args.size} px, {args.seeds} seeds, {args.variant}; jittered / default, 95 % intervals")
         print("| scene | spp | MSE | blurred 1 px |")
         print("|---|---|---|---|")
         for s in args.scene:
-            r = scenes_out[s] = render_scene(s, counts, args.seeds, args.size, args.cache, args.ref_spp,
-                                             args.ref_sampler)
+            r = scenes_out[s] = diagnostics.paired_scene_ratios(s, name, counts, args.seeds, args.size, args.cache,
+                                                                args.ref_spp, args.ref_sampler)
             for spp, cells in r.items():
                 print(f"| {Path(s).stem} | {spp} | " + " | ".join(f"{c[0]:.3f} [{c[1]:.3f}, {c[2]:.3f}]"
                                                                for c in cells) + " |", flush=True)

@@ -624,6 +624,22 @@ def test_cross_pair_pairing_script(eval_script):
     assert e["random"] / e["m = 1"] < 0.9 and e["random"] / e["m = 7"] > 1.1
 
 
+def test_rank2_lattices_script(eval_script):
+    """eval/base_sets.py's rank-2 lattices: n distinct points whose cells tile the torus, closed under
+    addition mod 1 (a group), and not cyclic: no point generates all n (a rank-1 lattice's generator does)."""
+    mod = eval_script("base_sets")
+    for n, count in ((4, 1), (8, 1), (16, 3)):
+        sets = mod.rank2_lattices(n)
+        assert len(sets) == count
+        for b in sets:
+            k = {tuple(v) for v in np.rint(b.points * n).astype(int) % n}
+            assert len(k) == n and b.check_tiling()
+            assert all(tuple((np.array(p) + np.array(q)) % n) in k for p in k for q in k)
+            assert all(len({tuple((j * np.array(p)) % n) for j in range(n)}) < n for p in k)
+    with pytest.raises(ValueError, match="span 2 points"):
+        mod.rank2_lattice(4, (2, 0), (2, 0), "degenerate")
+
+
 def test_white_arrangement_script(eval_script):
     """eval/white_arrangement.py: every mask is still a permutation of its grid (check()), the base sets are
     the shipped ones, the arrangement is not, and the same seed gives the same masks."""

@@ -862,6 +862,36 @@ def test_jittered_strata_keep_the_strata_and_the_hero_blocks(mi, jit_variant, ev
     assert t[4, "ramps"]["jittered"][0] > 1.5 * t[4, "ramps"]["rotated"][0]
 
 
+def test_pairing_masks_keep_the_lattice_and_uniformity(mi, jit_variant, eval_script):
+    """eval/pairing_masks.py: the state mask is a permutation of its states; the diagnostic sampler changes
+    dimension 1 only, whose points are still one lattice per pixel (one point in each x and y stratum of
+    1/8 at 8 spp), and one fixed lane over 256 seeds is uniform in both coordinates (Kolmogorov-Smirnov,
+    1e-3 level).  At the sampler level the arranged pairing beats the hashed one on products with the
+    identity pairing (1.21x at the script's defaults; 1.06x with the small settings here, asserted 1.02x)."""
+    from scipy import stats
+    mod = eval_script("pairing_masks")
+    n = 8
+    mask, pi0, grid = mod.film_state_mask(n, products=16, iterations=20_000)
+    assert np.array_equal(np.sort(mask.ravel()), np.arange(mask.size)) and sorted(pi0) == list(range(n))
+    mod.STATE_MASKS[n] = (mask, pi0, grid)
+    name = mod.register()
+
+    def dims(entry, seed, width=4):
+        s = mi.load_dict({"type": entry, "sample_count": n, "film_width": width, "film_height": 1})
+        s.seed(seed, width * n)
+        return [np.stack([_np(p.x), _np(p.y)], -1).reshape(width, n, 2) for p in (s.next_2d() for _ in range(3))]
+
+    new, ref = dims(name, 3), dims("vcsampler", 3)
+    assert np.array_equal(new[0], ref[0]) and np.array_equal(new[2], ref[2]) and not np.array_equal(new[1], ref[1])
+    for px in new[1]:
+        for c in (0, 1):
+            assert sorted(np.floor(px[:, c] * n).astype(int)) == list(range(n))
+    lane = np.array([dims(name, seed, 2)[1][1, 5] for seed in range(256)])
+    assert min(stats.kstest(lane[:, c], "uniform").pvalue for c in (0, 1)) > 1e-3
+    r = mod.run(n, "identity", 64, 32, 100_000, 1)
+    assert r["delta hashed"][1] > 1.02 * r["arranged"][1]
+
+
 def test_sampler_level_coupled_edges(eval_script):
     """eval/sampler_level.py's ``coupled 2-3`` family: its integrals (the edge's area averaged over the
     film offset) agree with a Monte Carlo estimate over the 4D cube (400 000 uniform points: standard

@@ -2,7 +2,7 @@
 and the paired ratio of two samplers' measures.
 
 Those scripts (``swap_dimensions``, ``lattice_orientation``, ``detile``, ``film_diagonals``,
-``jittered_strata``) render one scene with a few variants of a sampler on the same render seeds
+``jittered_strata``, ``pairing_masks``) render one scene with a few variants of a sampler on the same render seeds
 ``0 .. K-1`` and compare the harness's measures (:func:`.metrics.measure`) against the harness's cached
 reference (:func:`.references.cached_reference`); the scene comes from :func:`.sources.scene_source`.
 """
@@ -16,7 +16,7 @@ import numpy as np
 from ..validation import arg_int
 from . import metrics
 
-__all__ = ["add_render_options", "measure_renders", "paired_ratio"]
+__all__ = ["add_render_options", "measure_renders", "paired_ratio", "paired_scene_ratios"]
 
 
 def add_render_options(parser, *, cache: str, seeds: int = 64, size: int = 64, min_size: int = 8) -> None:
@@ -50,3 +50,25 @@ def paired_ratio(new, base) -> tuple[float, float, float]:
     d = new / new.mean() - base / base.mean()
     se = r * d.std(ddof=1) / math.sqrt(len(d))
     return float(r), float(r - 1.96 * se), float(r + 1.96 * se)
+
+
+def paired_scene_ratios(scene_arg: str, entry: str, counts, seeds: int, size: int, cache, ref_spp: int,
+                        ref_sampler: str = "multijitter", baseline: str = "vcsampler") -> dict:
+    """``{spp: ((plain, lo, hi), (blurred, lo, hi))}``: :func:`paired_ratio` of sampler ``entry`` over
+    ``baseline`` on the same render seeds, plain and blurred (1 px) MSE, in the active variant; ``scene_arg``
+    a built-in scene name or a scene file, the reference cached under ``cache`` (``ref_sampler``, ``ref_spp``)."""
+    import mitsuba as mi
+
+    from . import references, sources
+    source = sources.scene_source(scene_arg, size, mi.variant())
+    ref, _ = references.cached_reference(cache, source, ref_spp, sampler=ref_sampler)
+
+    def measure(name, spp):
+        ms = measure_renders(source, {"type": name, "sample_count": spp}, spp, seeds, ref, cache)
+        return np.array([(m["mse"], m["mse_blur1"]) for m in ms])
+
+    out = {}
+    for spp in counts:
+        base, new = measure(baseline, spp), measure(entry, spp)
+        out[spp] = tuple(paired_ratio(new[:, i], base[:, i]) for i in (0, 1))
+    return out
