@@ -167,6 +167,57 @@ def test_diagonal_steps_are_the_two_diagonals_an_image_edge_crosses():
         integrands.diagonal_steps(3, 0, rng)
 
 
+def test_staircases_are_light_selections_with_exact_integrals():
+    """staircases: S in 2..8 strips of x with weights in [0, 1) (unused ones 0), integral mean(w) (checked
+    against 200 000 uniform points: standard error <= 0.0007, asserted at 0.004); a set's table entry is the
+    mean of the strip values of its points' x minus the integral, times the weight; y plays no part."""
+    rng = np.random.default_rng(5)
+    f = integrands.staircases(40, rng, 2.0)
+    s = f.params[:, 0].astype(int)
+    assert f.kind == "stair" and f.kernel == anneal.AREA and len(f) == 40 and set(s) <= set(range(2, 9))
+    assert all(np.all(f.params[i, 1 + s[i]:] == 0) for i in range(40))
+    x = np.random.default_rng(6).random(200_000)
+    mc = np.array([f.params[i, 1 + np.floor(x * s[i]).astype(int)].mean() for i in range(40)])
+    assert np.abs(mc - f.integrals).max() < 0.004
+    pts = np.random.default_rng(7).random((6, 4, 2))
+    want = np.array([[2.0 * (f.params[i, 1 + np.floor(p[:, 0] * s[i]).astype(int)].mean() - f.integrals[i])
+                      for i in range(40)] for p in pts])
+    assert np.allclose(integrands.error_table(pts, f), want, atol=1e-6)
+    moved = pts.copy()
+    moved[..., 1] = np.random.default_rng(8).random((6, 4))
+    assert np.array_equal(integrands.error_table(moved, f), integrands.error_table(pts, f))
+    # the optimiser's columns of the same energy: at most 28, the filtered energy of the 40 staircases
+    sets = np.random.default_rng(9).random((16 * 16, 4, 2))
+    full, cols = integrands.error_table(sets, f), integrands.staircase_energy_columns(sets, f)
+    assert cols.shape[0] == 256 and cols.shape[1] <= min(28, sum(v - 1 for v in set(s)))
+    for seed in (0, 1):
+        a = np.random.default_rng(seed).permutation(256)
+        e = [anneal.energy(t, np.zeros(t.shape[1], dtype=np.int64), a, 16) for t in (full, cols)]
+        assert e[1] == pytest.approx(e[0], rel=1e-5)
+    with pytest.raises(ValueError, match="needs a 'stair' family"):
+        integrands.staircase_energy_columns(sets, integrands.edges(3, rng))
+
+
+def test_staircase_training_arranges_light_selection():
+    """A mask trained with light selections (TrainingConfig.staircases) has a lower blurred energy on held-out
+    staircases than the same mask trained without them (same seed, integrands and start), and the other
+    families are the same draws either way (the staircases have a stream of their own)."""
+    import dataclasses
+
+    from vcsampler.optimize import rotations
+    cfg0 = rotations.TrainingConfig(side=16, masks=2, iterations=40_000, staircases=0, nets="none")
+    cfg1 = dataclasses.replace(cfg0, staircases=32)
+    f0, f1 = rotations._families(8, 1, cfg0), rotations._families(8, 1, cfg1)
+    assert len(f1) == len(f0) + 1 and all(np.array_equal(a.params, b.params) for a, b in zip(f0, f1))
+    assert len(rotations._families(8, 0, cfg1)) == len(rotations._families(8, 0, cfg0))  # not the film's
+    bases = rotations.count_bases(8, cfg0)
+    held = integrands.staircases(128, np.random.default_rng(99))
+    table = integrands.error_table(rotations.value_sets(bases[1], 16), held)
+    kinds = np.zeros(len(held), dtype=np.int64)
+    e = [anneal.energy(table, kinds, rotations._optimize_mask(8, 1, c, bases)[0].ravel(), 16) for c in (cfg0, cfg1)]
+    assert e[1] < 0.9 * e[0]
+
+
 def test_swap_optimize_keeps_a_permutation_and_lowers_the_energy():
     rng = np.random.default_rng(6)
     m = 32
@@ -332,6 +383,14 @@ def test_rotation_set_file_roundtrip_and_errors(tmp_path):
     np.savez(tmp_path / "v3.npz", **old3)
     v3 = load_rotations(tmp_path / "v3.npz")
     assert v3.config.reversed_counts == () and v3.get(4).reversed is None
+    # a file written before the staircases: its configuration reads as trained without them
+    with np.load(path) as z:
+        old4 = {k: z[k] for k in z.files}
+    cfg4 = dict(json.loads(str(old4["config"])))
+    cfg4.pop("staircases"), cfg4.pop("staircase_weight")
+    old4["config"] = np.array(json.dumps(cfg4))
+    np.savez(tmp_path / "v4.npz", **old4)
+    assert load_rotations(tmp_path / "v4.npz").config.staircases == 0 and rset.config.staircases == cfg.staircases
     np.savez(tmp_path / "foreign.npz", x=np.zeros(3))
     with pytest.raises(RotationFileError, match="not a rotation-mask file"):
         load_rotations(tmp_path / "foreign.npz")
@@ -499,6 +558,9 @@ def test_optimize_command(tmp_path, capsys):
     assert main(["optimize", "-o", str(out), "--counts", "3", "--side", "16", "--masks", "1", "--diagonal-steps",
                  "4", "--iterations", "1000", "-j", "1", "--no-progress"]) == 0
     assert load_rotations(out).config.diagonal_steps == 4
+    assert main(["optimize", "-o", str(out), "--counts", "3", "--side", "16", "--masks", "2", "--staircases",
+                 "0", "--iterations", "1000", "-j", "1", "--no-progress"]) == 0
+    assert load_rotations(out).config.staircases == 0
     (tmp_path / "afile").write_text("x")
     (tmp_path / "logs" / "bad.json").mkdir(parents=True)
     for args, word in ((["--counts", "2-x"], "--counts: expected"), (["--side", "12"], "--side must be"),
@@ -515,7 +577,8 @@ def test_optimize_command(tmp_path, capsys):
                        (["--counts", "4", "--reversed", "8"], "--reversed: 8 not among --counts"),
                        (["--counts", "4", "--masks", "1", "--reversed", "4"], "--reversed needs --masks >= 2"),
                        (["--reversed", "x"], "--reversed: expected"),
-                       (["--diagonal-steps", "-1"], "--diagonal-steps must be an integer >= 0")):
+                       (["--diagonal-steps", "-1"], "--diagonal-steps must be an integer >= 0"),
+                       (["--staircases", "-2"], "--staircases must be an integer >= 0")):
         argv = ["optimize", "-o", str(tmp_path / "bad.npz"), "--side", "16", "--iterations", "10", *args]
         t0 = time.perf_counter()
         assert main(argv) == 2, args

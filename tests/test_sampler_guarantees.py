@@ -166,5 +166,7 @@ def test_the_sample_bits_are_those_recorded(mi):
     assert got == RECORDED_BITS, got
 
 
-#: sha256 prefixes of test_the_sample_bits_are_those_recorded's values (this version's sample values)
-RECORDED_BITS = {1: 'd0e4aaffa5038d41', 4: '2c3cbcb4c40efea5', 6: '895ba760e18082bd', 16: '6a82bfe12b23424a'}
+#: sha256 prefixes of test_the_sample_bits_are_those_recorded's values (this version's sample values: the
+#: shading masks trained also on light selections; the digests before them: d0e4aaffa5038d41,
+#: 2c3cbcb4c40efea5, 895ba760e18082bd, 6a82bfe12b23424a)
+RECORDED_BITS = {1: '1e502ca8092ab1e3', 4: '7e061bea18d839ec', 6: 'bf2661b2ff999785', 16: '439a26fada4909df'}

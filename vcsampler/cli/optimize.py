@@ -37,7 +37,7 @@ def parse_counts(text: str, name: str = "--counts") -> list[int]:
 #: TrainingConfig's field names -> the options that set them (for the error lines)
 OPTION_OF = {"side": "--side", "masks": "--masks", "masks_1d": "--masks-1d", "sigma": "--sigma",
              "iterations": "--iterations", "seed": "--seed", "reversed_counts": "--reversed",
-             "diagonal_steps": "--diagonal-steps"}
+             "diagonal_steps": "--diagonal-steps", "staircases": "--staircases"}
 
 
 def add_arguments(p):
@@ -73,6 +73,10 @@ def add_arguments(p):
                    help="also train the film-position mask on N diagonal image edges each way (x - y and x + y "
                         "constant, scored along the two diagonals of pixels each crosses; default "
                         f"{d.diagonal_steps}, the shipped set)")
+    p.add_argument("--staircases", type=int, default=d.staircases, metavar="N",
+                   help="also train every mask but the film's on N light selections (piecewise-constant functions "
+                        f"of the pair's first coordinate; default {d.staircases}, the shipped set; 0: as the sets "
+                        "before them)")
     p.add_argument("--seed", type=int, default=d.seed,
                    help="seed of integrands, initial masks and search (an integer in [0, 2^32 - 1])")
     p.add_argument("-j", "--jobs", type=int, default=2, help="worker processes (an integer in [1, 256])")
@@ -102,7 +106,8 @@ def run(args) -> int:
     try:
         cfg = TrainingConfig(side=args.side, masks=args.masks, masks_1d=args.masks_1d, sigma=args.sigma,
                              iterations=args.iterations, seed=args.seed, nets=args.nets,
-                             net_check=args.net_check, reversed_counts=rev, diagonal_steps=args.diagonal_steps)
+                             net_check=args.net_check, reversed_counts=rev, diagonal_steps=args.diagonal_steps,
+                             staircases=args.staircases)
     except ValueError as exc:
         raise ValueError(option_message(str(exc), OPTION_OF)) from None
     t0 = time.perf_counter()

@@ -152,10 +152,17 @@ def _delta(T, a, B, M, K, R, f0, f1, f2, f3, p, q, dx, dy):
     rp, rq = T[a[p]], T[a[q]]
     F = T.shape[1]
     de = 0.0
-    for f in range(f2):
-        kk = k_area if f < f0 else (k_row if f < f1 else k_col)
+    # three loops in the order of one (the same sum, bit for bit), without a branch per integrand
+    q_area, q_row, q_col = k0 - k_area, k0 - k_row, k0 - k_col
+    for f in range(f0):
         d = rq[f] - rp[f]
-        de += 2.0 * d * (B[p, f] - B[q, f]) + 2.0 * d * d * (k0 - kk)
+        de += 2.0 * d * (B[p, f] - B[q, f]) + 2.0 * d * d * q_area
+    for f in range(f0, f1):
+        d = rq[f] - rp[f]
+        de += 2.0 * d * (B[p, f] - B[q, f]) + 2.0 * d * d * q_row
+    for f in range(f1, f2):
+        d = rq[f] - rp[f]
+        de += 2.0 * d * (B[p, f] - B[q, f]) + 2.0 * d * d * q_col
     for f in range(f2, F):
         d = rq[f] - rp[f]
         de += 2.0 * d * (B[p, f] - B[q, f])

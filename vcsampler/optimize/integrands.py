@@ -20,6 +20,11 @@ Samplers with Blue-Noise Error Distribution"), who add smooth ones.  The familie
   periodic on the torus (shading, light fall-off), exact integrals through ``erf``;
 * :func:`rectangles` -- axis-aligned boxes ``1[x0 <= x < x1] 1[y0 <= y < y1]``, what a renderer's
   separable warps (piecewise-constant 2D distributions, environment-map sampling) make of a region;
+* :func:`staircases` -- piecewise-constant functions of ``x`` alone, ``w_i`` on the strip
+  ``[i/S, (i+1)/S)``: Mitsuba's emitter selection among ``S`` lights (the first coordinate of the
+  emitter pair picks light ``floor(S x)``) where nothing else of the pair matters -- delta lights, or
+  lights small enough that only which light a sample picks counts.  A pixel's error on them is the
+  error of its points' counts per strip, which the shading masks arrange as any other;
 * :func:`disks` -- ``1[|p - c| < r]`` with ``r`` about the pixel's size, clipped to the square: small
   bright lights, highlights and out-of-focus disks seen through the film position: the base-set
   test of :func:`vcsampler.optimize.bases.base_sets` adds them to edges and bumps.  The masks are
@@ -46,7 +51,9 @@ import numpy as np
 
 from .anneal import ANTIDIAGONALS, AREA, COLUMNS, DIAGONALS, ROWS
 
-__all__ = ["Family", "edges", "axis_steps", "diagonal_steps", "bumps", "rectangles", "disks", "steps_1d", "waves_1d",
+__all__ = ["Family", "edges", "axis_steps", "diagonal_steps", "bumps", "rectangles", "disks", "staircases",
+           "staircase_energy_columns",
+           "steps_1d", "waves_1d",
            "error_table", "halfplane_areas", "light_selection_errors"]
 
 
@@ -55,9 +62,10 @@ class Family:
     """A batch of test integrands of one kind.
 
     ``kind``: ``"edge"`` (``params`` rows ``(nx, ny, c)``: ``f = 1[nx x + ny y < c]``), ``"box"`` (rows
-    ``(x0, x1, y0, y1)``), ``"disk"`` (rows ``(cx, cy, r)``) or ``"bump"``
-    (rows ``(mx, my, sx, sy)``); ``integrals``: exact integrals over the unit square; ``kernel``: how
-    the optimiser filters their error images (:data:`AREA`, :data:`ROWS`, :data:`COLUMNS`);
+    ``(x0, x1, y0, y1)``), ``"disk"`` (rows ``(cx, cy, r)``), ``"bump"`` (rows ``(mx, my, sx, sy)``) or
+    ``"stair"`` (rows ``(S, w_0 .. w_7)``, :func:`staircases`); ``integrals``: exact integrals over the unit
+    square; ``kernel``: how the optimiser filters their error images (:data:`AREA`, :data:`ROWS`,
+    :data:`COLUMNS`);
     ``weight``: factor on their errors in the energy.
     """
 
@@ -192,6 +200,62 @@ def disks(count: int, rng: np.random.Generator, weight: float = 1.0, radius=(0.1
     return Family("disk", params, _clipped_disk_areas(params), AREA, weight)
 
 
+#: the most strips of a staircase (:func:`staircases`)
+MAX_STRIPS = 8
+
+
+def staircases(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
+    """``count`` light selections: ``S`` uniform in 2..8 strips ``[i/S, (i+1)/S)`` of ``x``, the strip's value
+    ``w_i`` uniform in [0, 1) (kind ``"stair"``, params rows ``(S, w_0 .. w_7)``, unused weights 0); exact
+    integral ``mean(w)``.  Drawn per staircase: ``S``, then its ``S`` weights."""
+    params = np.zeros((count, 1 + MAX_STRIPS))
+    for f in range(count):
+        s = int(rng.integers(2, MAX_STRIPS + 1))
+        params[f, 0] = s
+        params[f, 1:1 + s] = rng.random(s)
+    integ = np.array([params[f, 1:1 + int(params[f, 0])].mean() for f in range(count)])
+    return Family("stair", params, integ, AREA, weight)
+
+
+def _strip_fractions(x, s: int) -> np.ndarray:
+    """``(V, s)``: the fraction of each set's points whose ``x`` falls in each strip ``[i/s, (i+1)/s)``."""
+    idx = np.minimum(np.floor(x * s).astype(np.int64), s - 1)
+    return np.stack([(idx == i).mean(axis=1) for i in range(s)], axis=1)
+
+
+def _stair_table(points, params, integrals, weight):
+    """``(V, F)``: each set's mean of the strip values its points' ``x`` fall in, minus the integral."""
+    x = points[..., 0]
+    out = np.empty((points.shape[0], len(params)), dtype=np.float32)
+    for f in range(len(params)):
+        s = int(params[f, 0])
+        out[:, f] = weight * (_strip_fractions(x, s) @ params[f, 1:1 + s] - integrals[f])
+    return out
+
+
+def staircase_energy_columns(points, family: Family) -> np.ndarray:
+    """``(V, C)`` float32 columns whose squared filtered errors sum to the staircases' (``C <= 28``).
+
+    A staircase's error is linear in the set's strip fractions ``c`` (:func:`_strip_fractions`):
+    ``e_f = weight (w_f - mean w_f) . c`` (the fractions sum to 1).  So for the staircases of ``S`` strips,
+    with ``D`` their centred weights, ``sum_f e_f e_f^T = weight^2 C D^T D C^T``, and with
+    ``D^T D = U diag(l) U^T`` (rank ``<= S - 1``) the columns ``weight sqrt(l_k) C u_k`` have the same
+    sum of outer products: any quadratic energy of the errors (the optimiser's ``sum_f e_f^T K e_f``) is
+    the same on them, with at most ``S - 1`` columns per ``S`` instead of one per staircase."""
+    if family.kind != "stair":
+        raise ValueError(f"staircase_energy_columns needs a 'stair' family, got {family.kind!r}")
+    x = np.ascontiguousarray(points, dtype=np.float64)[..., 0]
+    params = np.asarray(family.params, dtype=np.float64)
+    cols = []
+    for s in sorted({int(v) for v in params[:, 0]}):
+        w = params[params[:, 0] == s, 1:1 + s]
+        d = w - w.mean(axis=1, keepdims=True)
+        lam, u = np.linalg.eigh(d.T @ d)
+        keep = lam > 1e-12 * max(1.0, float(lam.max()))
+        cols.append(family.weight * (_strip_fractions(x, s) @ (u[:, keep] * np.sqrt(lam[keep]))))
+    return np.concatenate(cols, axis=1).astype(np.float32)
+
+
 def steps_1d(count: int, rng: np.random.Generator, weight: float = 1.0) -> Family:
     """``count`` 1D steps ``1[x < t]``, the levels ``t`` stratified: one uniform in each ``[i, i+1) / count``
     (kind ``"step1"``, params rows ``(t,)``) -- a mask must serve every level, as the rank mask does."""
@@ -317,5 +381,5 @@ def error_table(points, family: Family) -> np.ndarray:
     integ = np.ascontiguousarray(family.integrals, dtype=np.float64)
     if family.kind in _INDICATORS:
         return _indicator_table(pts, params, integ, float(family.weight), _INDICATORS[family.kind])
-    kernel = {"bump": _bump_table, "step1": _step1_table, "wave1": _wave1_table}[family.kind]
+    kernel = {"bump": _bump_table, "stair": _stair_table, "step1": _step1_table, "wave1": _wave1_table}[family.kind]
     return kernel(pts, params, integ, float(family.weight))

@@ -61,9 +61,12 @@ initial assignment is its ranks, see :func:`initial_assignment`), for the expect
 after a Gaussian screen-space filter of ``sigma`` pixels over a training family (Heitz et al. 2019;
 the filter-adapted loss of Donnelly et al. 2024, "FAST"): random edges and smooth bumps in every
 mask; in mask 0, read by the film-position dimension, also the horizontal and vertical image edges,
-which every pixel of a row (column) sees alike and which are scored along the row (column).  Masks
-``1 .. K-1`` serve the other 2D dimensions (lens, time, the BSDF and emitter pairs of each bounce),
-each trained on its own draw of integrands.  Sample counts are optimised separately:
+which every pixel of a row (column) sees alike and which are scored along the row (column); in
+masks ``1 .. K-1``, which serve the other 2D dimensions (lens, time, the BSDF and emitter pairs of each
+bounce), also light selections (:func:`vcsampler.optimize.integrands.staircases`: functions of the first
+coordinate alone, constant on ``S`` strips -- the emitter selection of a scene whose lights are points,
+spots or suns, where only which light a sample picks counts).  Each mask is trained on its own draw of
+integrands.  Sample counts are optimised separately:
 the base set and hence the error table depend on ``n``.
 
 The 1D dimensions can get 1D masks the same way (``masks_1d``, :func:`strata_sets`): a permutation of
@@ -132,6 +135,8 @@ class TrainingConfig:
     axis_weight: float = 2.0      #: weight of their errors
     diagonal_steps: int = 0       #: diagonal image edges each way (x - y and x + y), mask 0 only, weight
     #:                               axis_weight (0: none, the shipped set)
+    staircases: int = 64          #: light selections (integrands.staircases) in every mask but the film's
+    staircase_weight: float = 2.0  #: weight of their errors
     tau: float = 0.1              #: initial annealing temperature / mean |dE|
     radius: int = 6               #: largest offset of a proposed swap, pixels
     seed: int = 0                 #: seeds the integrands, the initial void-and-cluster masks, the search
@@ -154,7 +159,7 @@ class TrainingConfig:
         if isinstance(side, bool) or not isinstance(side, int) or side < 8 or side > 256 or side & (side - 1):
             raise ValueError(f"side must be a power of two in [8, 256], got {side!r}")
         for name, lo in (("masks", 1), ("iterations", 0), ("edges", 0), ("bumps", 0), ("axis_steps", 0),
-                         ("diagonal_steps", 0),
+                         ("diagonal_steps", 0), ("staircases", 0),
                          ("radius", 1), ("net_candidates", 1), ("masks_1d", 0), ("iterations_1d", 0), ("steps_1d", 0),
                          ("waves_1d", 0)):
             v = getattr(self, name)
@@ -162,7 +167,7 @@ class TrainingConfig:
                 raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
         if self.radius >= side:
             raise ValueError(f"radius must be below side ({side}), got {self.radius}")
-        for name in ("sigma", "bump_weight", "axis_weight", "tau"):
+        for name in ("sigma", "bump_weight", "axis_weight", "staircase_weight", "tau"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0 \
                     or (name == "sigma" and v == 0):
@@ -321,14 +326,24 @@ def _families(n: int, k: int, cfg: TrainingConfig) -> list:
     if k == 0 and cfg.diagonal_steps:
         fams += [integrands.diagonal_steps(cfg.diagonal_steps, -1, rng, cfg.axis_weight),
                  integrands.diagonal_steps(cfg.diagonal_steps, 1, rng, cfg.axis_weight)]
+    if k > 0 and cfg.staircases:  # a stream of their own: the other families are the same draws without them
+        fams.append(integrands.staircases(cfg.staircases, np.random.default_rng([cfg.seed, n, k, 0x57A1]),
+                                          cfg.staircase_weight))
     return [f for f in fams if len(f)]
+
+
+def _energy_table(sets, fams) -> tuple[np.ndarray, np.ndarray]:
+    """The annealer's table and kernel kinds of ``fams`` on ``sets``: each family's error table, the
+    staircases as their fewer columns of the same energy (:func:`~.integrands.staircase_energy_columns`)."""
+    tables = [integrands.staircase_energy_columns(sets, f) if f.kind == "stair" else integrands.error_table(sets, f)
+              for f in fams]
+    kinds = np.concatenate([np.full(t.shape[1], f.kernel) for t, f in zip(tables, fams)])
+    return np.concatenate(tables, axis=1), kinds
 
 
 def _optimize_mask(n: int, k: int, cfg: TrainingConfig, bases: tuple | None = None):
     sets = value_sets((bases or count_bases(n, cfg))[0 if k == 0 else 1], cfg.side)
-    fams = _families(n, k, cfg)
-    table = np.concatenate([integrands.error_table(sets, f) for f in fams], axis=1)
-    kinds = np.concatenate([np.full(len(f), f.kernel) for f in fams])
+    table, kinds = _energy_table(sets, _families(n, k, cfg))
     a0 = initial_assignment(cfg.side, cfg.seed + k)
     a, e0, e1, acc = anneal.swap_optimize(table, kinds, a0, cfg.side, sigma=cfg.sigma, iterations=cfg.iterations,
                                           radius=cfg.radius, tau=cfg.tau, seed=cfg.seed * 7919 + n * 31 + k)
@@ -503,6 +518,7 @@ def _parse(source, label: str) -> RotationSet:
                 cfg_dict.setdefault("nets", "none")
             if int(z["format"]) <= 3:  # written before reversed lattices existed
                 cfg_dict.setdefault("reversed_counts", ())
+            cfg_dict.setdefault("staircases", 0)  # written before the masks trained on light selections
             cfg = TrainingConfig(**cfg_dict)
             by = {}
             for n in z["counts"].tolist():
