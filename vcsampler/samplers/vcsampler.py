@@ -111,8 +111,9 @@ Cranley-Patterson rotation (Cranley and Patterson 1976) of a per-pixel stratifie
     With ``rotations = optimized`` (default) ``(u_x, u_y)`` is read from the *optimised rotation
     masks* of the sample count (:class:`OptimizedRotation`): 64 x 64 permutations of a grid of
     shifts, optimised from the void-and-cluster mask for the squared error after a 1-pixel Gaussian
-    filter on random edges, image-row/column edges and smooth bumps (:mod:`vcsampler.optimize`),
-    mask 0 for the film position (dimension 0) and masks 1-3 in turn for the later 2D dimensions.
+    filter on random edges, image-row/column edges (mask 0), smooth bumps and light selections (masks
+    1-3; :mod:`vcsampler.optimize`), mask 0 for the film position (dimension 0) and masks 1-3 in turn
+    for the later 2D dimensions.
     The masks come with their own base sets (:mod:`vcsampler.optimize.bases`): for the film dimension,
     where it integrates edges, bumps and pixel-sized disks better (4 and 16 spp in the shipped set),
     a searched (0,m,2)-net ``q`` instead of the lattice, moved by the digital shift
