@@ -96,14 +96,26 @@ def state_table(base_a, base, n, grid, pairing, fams_b, prod_a, prod_b, rng, wit
     return np.concatenate(cols, axis=1).astype(np.float32)
 
 
+def training_families(rng, products: int):
+    """``(fams_b, prod_a, prod_b)``: the shipped masks' families of pair ``B`` (160 edges, 48 bumps of weight
+    3) and the two edge families of ``products`` products."""
+    from vcsampler.optimize import integrands
+    return ([integrands.edges(160, rng), integrands.bumps(48, rng, 3.0)],
+            integrands.edges(products, rng), integrands.edges(products, rng))
+
+
+def anneal_states(table, side: int, iterations: int, seed: int) -> np.ndarray:
+    """The ``side x side`` state mask annealed for ``table`` from the void-and-cluster start."""
+    from vcsampler.optimize import anneal
+    from vcsampler.optimize.rotations import initial_assignment
+    a, *_ = anneal.swap_optimize(table, np.zeros(table.shape[1], dtype=np.int64), initial_assignment(side, 5), side,
+                                 iterations=iterations, radius=6, tau=0.1, seed=seed)
+    return a.reshape(side, side)
+
+
 def _one(fam, f):
     from vcsampler.optimize.integrands import Family
     return Family(fam.kind, fam.params[f:f + 1], fam.integrals[f:f + 1])
-
-
-def gaussian_response(side: int, sigma: float = 1.0) -> np.ndarray:
-    f = np.fft.fftfreq(side)
-    return np.exp(-2.0 * (np.pi * sigma) ** 2 * (f[:, None] ** 2 + f[None, :] ** 2))
 
 
 def tiled(mask, film: int, offset) -> np.ndarray:
@@ -114,15 +126,16 @@ def tiled(mask, film: int, offset) -> np.ndarray:
 
 def evaluate(n, base, mask_a, designs, prod_a, prod_b, edges_b, seeds, film):
     """``{design: (products plain, blurred, edges plain, blurred)}`` MSE over ``seeds`` renders of the film."""
-    h = gaussian_response(film)
+    from vcsampler.harness import metrics
+    h = np.fft.fft2(metrics.gaussian_kernel((film, film), 1.0))  # the harness's blurred MSE, on every image
     pix = film * film
     out = {k: np.zeros(4) for k in designs}
+    exact = (prod_a.integrals * prod_b.integrals)[:, None]
     for s in range(seeds):
         r = np.random.default_rng([s, 77])
         va = tiled(mask_a, film, r.integers(0, MASK_SIDE, 2))
         ua = (np.stack([va // MASK_SIDE, va % MASK_SIDE], 1) + r.random((pix, 2))) / MASK_SIDE
         ia = inside(prod_a, base.sets(ua))  # (P, pix, n)
-        exact = (prod_a.integrals * prod_b.integrals)[:, None]
         for name, draw in designs.items():
             sets_b, pair = draw(r)
             ib = np.take_along_axis(inside(prod_b, sets_b), pair[None], axis=2)
@@ -136,22 +149,17 @@ def evaluate(n, base, mask_a, designs, prod_a, prod_b, edges_b, seeds, film):
 
 
 def run(n: int, kind: str, side: int, products: int, iterations: int, seeds: int) -> dict:
-    from vcsampler.optimize import anneal, integrands
-    from vcsampler.optimize.rotations import default_rotations, initial_assignment
+    from vcsampler.optimize import integrands
+    from vcsampler.optimize.rotations import default_rotations
     masks = default_rotations().get(n)
     base, mask_a, mask_b = masks.shading, np.asarray(masks.values[1]), np.asarray(masks.values[2])
     grid = grid_dims(side * side // n)
     rng = np.random.default_rng([n, 1234])
     pairing = pairing_table(n, kind, rng)
-    fams_b = [integrands.edges(160, rng), integrands.bumps(48, rng, 3.0)]
-    prod_a, prod_b = integrands.edges(products, rng), integrands.edges(products, rng)
-    trained = {}
-    for label, with_products in (("arranged", True), ("no products", False)):
-        table = state_table(base, base, n, grid, pairing, fams_b, prod_a, prod_b, rng, with_products)
-        a0 = initial_assignment(side, 5)
-        a, *_ = anneal.swap_optimize(table, np.zeros(table.shape[1], dtype=np.int64), a0, side,
-                                     iterations=iterations * (side // MASK_SIDE) ** 2, radius=6, tau=0.1, seed=99)
-        trained[label] = a.reshape(side, side)
+    fams = training_families(rng, products)
+    trained = {label: anneal_states(state_table(base, base, n, grid, pairing, *fams, rng, with_products), side,
+                                    iterations * (side // MASK_SIDE) ** 2, 99)
+               for label, with_products in (("arranged", True), ("no products", False))}
     ev = np.random.default_rng([n, 999])
     held = (integrands.edges(192, ev), integrands.edges(192, ev), integrands.edges(256, ev))
     film = max(side, MASK_SIDE)
@@ -188,19 +196,13 @@ def film_state_mask(n: int, products: int = 256, iterations: int = 2_000_000, se
 
     Trained as :func:`run`'s ``arranged`` design with ``A`` the film's base set (the shipped set's film
     net or lattice, rotation averaged) and ``B`` the shading set, ``pi0`` a fixed random permutation."""
-    from vcsampler.optimize import anneal, integrands
-    from vcsampler.optimize.rotations import default_rotations, initial_assignment
+    from vcsampler.optimize.rotations import default_rotations
     masks = default_rotations().get(n)
     grid = grid_dims(MASK_SIDE * MASK_SIDE // n)
     rng = np.random.default_rng([n, 4321, seed])
-    pi0 = rng.permutation(n)
-    pairing = (pi0[None, :] + np.arange(n)[:, None]) % n
-    fams_b = [integrands.edges(160, rng), integrands.bumps(48, rng, 3.0)]
-    prod_a, prod_b = integrands.edges(products, rng), integrands.edges(products, rng)
-    table = state_table(masks.film, masks.shading, n, grid, pairing, fams_b, prod_a, prod_b, rng)
-    a, *_ = anneal.swap_optimize(table, np.zeros(table.shape[1], dtype=np.int64), initial_assignment(MASK_SIDE, 5),
-                                 MASK_SIDE, iterations=iterations, radius=6, tau=0.1, seed=99 + seed)
-    return a.reshape(MASK_SIDE, MASK_SIDE), pi0, grid
+    pairing = pairing_table(n, "random", rng)
+    table = state_table(masks.film, masks.shading, n, grid, pairing, *training_families(rng, products), rng)
+    return anneal_states(table, MASK_SIDE, iterations, 99 + seed), pairing[0], grid
 
 
 def pairing_class():

@@ -226,10 +226,11 @@ def _strip_fractions(x, s: int) -> np.ndarray:
 def _stair_table(points, params, integrals, weight):
     """``(V, F)``: each set's mean of the strip values its points' ``x`` fall in, minus the integral."""
     x = points[..., 0]
+    fractions = {s: _strip_fractions(x, s) for s in {int(v) for v in params[:, 0]}}  # once per strip count
     out = np.empty((points.shape[0], len(params)), dtype=np.float32)
     for f in range(len(params)):
         s = int(params[f, 0])
-        out[:, f] = weight * (_strip_fractions(x, s) @ params[f, 1:1 + s] - integrals[f])
+        out[:, f] = weight * (fractions[s] @ params[f, 1:1 + s] - integrals[f])
     return out
 
 

@@ -372,10 +372,9 @@ def _film_mask(n: int, cfg: TrainingConfig, bases: tuple | None = None):
     b, st_alt = _optimize_mask(n, 0, cfg, alt)
     rng = np.random.default_rng([cfg.seed, n, 0, 0xC0DE])
     fams = [integrands.edges(256, rng), integrands.bumps(64, rng)]
-    kinds = np.concatenate([np.full(len(f), f.kernel) for f in fams])
 
     def held_out(base, mask):
-        table = np.concatenate([integrands.error_table(value_sets(base, cfg.side), f) for f in fams], axis=1)
+        table, kinds = _energy_table(value_sets(base, cfg.side), fams)
         return anneal.energy(table, kinds, mask.ravel(), cfg.side, cfg.sigma)
 
     e_net, e_alt = held_out(bases[0], a), held_out(alt[0], b)
@@ -394,11 +393,10 @@ def strata_sets(n: int, side: int) -> np.ndarray:
 def _optimize_mask_1d(n: int, j: int, cfg: TrainingConfig):
     rng = np.random.default_rng([cfg.seed, n, j, 0x1D])
     fams = [f for f in (integrands.steps_1d(cfg.steps_1d, rng), integrands.waves_1d(cfg.waves_1d, rng)) if len(f)]
-    sets = strata_sets(n, cfg.side)
-    table = np.concatenate([integrands.error_table(sets, f) for f in fams], axis=1)
+    table, kinds = _energy_table(strata_sets(n, cfg.side), fams)
     from ..masks import cached_mask  # the starting point: the void-and-cluster mask itself
     a0 = np.asarray(cached_mask(cfg.side, 1.5, check_seed(cfg.seed + 101 + j)).ranks, dtype=np.int64).ravel()
-    a, e0, e1, acc = anneal.swap_optimize(table, np.zeros(table.shape[1], np.int64), a0, cfg.side,
+    a, e0, e1, acc = anneal.swap_optimize(table, kinds, a0, cfg.side,
                                           sigma=cfg.sigma, iterations=cfg.iterations_1d, radius=cfg.radius,
                                           tau=cfg.tau, seed=cfg.seed * 7919 + n * 31 + 1000 + j)
     return a.reshape(cfg.side, cfg.side), {"energy_initial": e0, "energy": e1, "accepted": acc}
